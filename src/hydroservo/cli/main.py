@@ -741,7 +741,7 @@ def study_plot(
         out.print(f)
 
 
-platform_app = typer.Typer(help="Six-degree-of-freedom motion platform: kinematics and motion envelope.",
+platform_app = typer.Typer(help="Six-degree-of-freedom motion platform: kinematics, envelope, hydraulic modes, coupled simulation.",
                            no_args_is_help=True)
 app.add_typer(platform_app, name="platform")
 
@@ -858,6 +858,134 @@ def platform_envelope(
               "(seed 000 §1.2: 20 % for the Series 400)")
     if env.sampled_fraction is not None:
         out.print(f"random poses in the single-axis box: {100 * env.sampled_fraction:.1f} % reachable ({env.samples} samples, seed {env.seed})")
+    if plot is not None:
+        out.print(f"figure: {plot}")
+
+
+@platform_app.command("modes")
+@handles_errors
+def platform_modes(
+    platform_file: Annotated[Path, typer.Argument(metavar="PLATFORM", help="platform file (TOML)")],
+    pose: Annotated[Optional[list[str]], typer.Option("--pose", help="operating point, axis=quantity (default neutral)")] = None,
+    valves: Annotated[str, typer.Option("--valves", help="closed (spools held at null) or open (position loops closed)")] = "closed",
+    table: Annotated[bool, typer.Option("--table", help="also the modes at the seed's S = 30 in and S = 15 / 45 in, by all methods")] = False,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="modes versus piston position with the seed's table (PNG/SVG)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="machine-readable SI output")] = False,
+):
+    """Hydraulic modes of the coupled platform (seed 000 §2.3.1): six natural frequencies, damping
+    and labelled mode shapes of the linearised nonlinear model, with eq. 2.26 as a cross-check."""
+    from hydroservo.platform import kinematics as K
+    from hydroservo.platform.dynamics import PlatformModel
+    from hydroservo.platform.geometry import load_platform
+    from hydroservo.platform.modes import SEED_MODES, linearised_modes, mode_table, stiffness_modes
+
+    p = load_platform(platform_file)
+    q = K.parse_pose(_parse_sets(pose))
+    model = PlatformModel.from_platform(p)
+    with err.status("linearising the coupled platform ...", spinner="dots"):
+        modes, info = linearised_modes(model, q, valves)
+        eq226, info226 = stiffness_modes(model, q)
+        tab = mode_table(model) if (table or plot is not None) else None
+    res = {"modes": [m.as_dict() for m in modes], "operating_point": info,
+           "eq_2_26": {"modes": [m.as_dict() for m in eq226], "leg_stiffness": info226["leg_stiffness"]},
+           "seed": {k: list(v) for k, v in SEED_MODES.items()}}
+    if tab is not None:
+        res["table"] = tab
+    if plot is not None:
+        from hydroservo.platform.plots import plot_modes
+
+        plot_modes(tab, str(plot))
+    if as_json:
+        _print_json(res)
+        return
+    t = Table(title=f"{escape(p.title)}: hydraulic modes, valves {valves} "
+                    f"(legs at S = {info['leg_positions'][0] / 0.0254:.2f} in from the cap end)", title_justify="left")
+    for col in ("mode", "frequency [Hz]", "damping ratio", "eq. 2.26 [Hz]", "shape x, y, z, roll, pitch, yaw (rot. x char. length)"):
+        t.add_column(col, justify="right" if "Hz" in col or "damping" in col else "left")
+    by_label = {}
+    for m in eq226:
+        by_label.setdefault(m.label, []).append(m.frequency)
+    used: dict[str, int] = {}
+    for m in modes:
+        k = used.get(m.label, 0)
+        used[m.label] = k + 1
+        f226 = by_label.get(m.label, [])
+        t.add_row(m.label, f"{m.frequency:.2f}", f"{m.damping:.3f}", f"{f226[k]:.2f}" if k < len(f226) else "-",
+                  " ".join(f"{v:+.2f}" for v in m.shape))
+    out.print(t)
+    seed = SEED_MODES
+    out.print("seed 000 §2.3.1 (S = 30 in): " + ", ".join(f"{lab} {f:g} Hz" for lab, f in zip(seed["labels"], seed["S=30in"])))
+    out.print("seed 000 §2.3.1 (S = 15 / 45 in): " + ", ".join(f"{lab} {f:g} Hz" for lab, f in zip(seed["labels"], seed["S=15/45in"])))
+    if tab is not None:
+        t2 = Table(title="modes versus heave (linearised, valves closed / loops closed / eq. 2.26) [Hz]", title_justify="left")
+        for col in ("heave", "S", "valves closed", "loops closed", "eq. 2.26"):
+            t2.add_column(col, justify="right")
+        for row in tab["operating_points"]:
+            t2.add_row(f"{row['heave'] / 0.0254:+.2f} in", f"{row['leg_position'] / 0.0254:.2f} in",
+                       " ".join(f"{m['frequency']:.2f}" for m in row["closed"]),
+                       " ".join(f"{m['frequency']:.2f}" for m in row["open"]),
+                       " ".join(f"{m['frequency']:.2f}" for m in row["eq_2_26"]))
+        out.print(t2)
+    if plot is not None:
+        out.print(f"figure: {plot}")
+
+
+@platform_app.command("simulate")
+@handles_errors
+def platform_simulate(
+    platform_file: Annotated[Path, typer.Argument(metavar="PLATFORM", help="platform file (TOML)")],
+    scenario: Annotated[str, typer.Option("--scenario", "-s", help="hold, step, sine, heave-sine, chirp, ... (see docs/platform.md)")] = "heave-sine",
+    sets: Annotated[Optional[list[str]], typer.Option("--set", help="scenario parameter, name=value with units (repeatable)")] = None,
+    duration: Annotated[Optional[str], typer.Option("--duration", help="simulated time, e.g. '10 s'")] = None,
+    rtol: Annotated[float, typer.Option("--rtol", help="relative tolerance of the solver")] = 1e-6,
+    out_path: Annotated[Optional[Path], typer.Option("--out", help="write the time histories (.parquet or .csv)")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="write a figure (.png or .svg)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="machine-readable metrics (SI)")] = False,
+):
+    """Simulate the coupled platform: rigid payload and six servo-actuator channels in one system."""
+    from hydroservo import units as u
+    from hydroservo.platform.dynamics import PlatformSimulationError
+    from hydroservo.platform.geometry import load_platform
+    from hydroservo.platform.scenarios import simulate_platform
+
+    p = load_platform(platform_file)
+    dur = u.parse(duration, "s", "--duration") if duration else None
+    try:
+        with err.status(f"simulating {scenario} ...", spinner="dots"):
+            r = simulate_platform(p, scenario, _parse_sets(sets), duration=dur, rtol=rtol)
+    except PlatformSimulationError as exc:
+        partial = exc.result
+        if partial is not None and out_path is not None and partial.n_valid:
+            partial.write(str(out_path))
+            err.print(f"partial result ({partial.n_valid} rows) written to {out_path}")
+        err.print(f"[bold red]simulation failed:[/] {escape(str(exc))}")
+        raise typer.Exit(3) from None
+    written = r.write(str(out_path)) if out_path is not None else None
+    if plot is not None:
+        from hydroservo.platform.plots import plot_platform_result
+
+        plot_platform_result(r, str(plot))
+    if as_json:
+        _print_json({"scenario": scenario, "metrics": r.metrics, "stats": r.stats, "output": written, "notes": r.notes})
+        return
+    from hydroservo.simulation.run import METRIC_UNITS
+
+    units_of = {**METRIC_UNITS, "peak_leg_force": "N", "min_leg_force": "N", "max_tracking_error_translation": "m",
+                "max_tracking_error_rotation": "rad", "peak_pilot_acceleration": "m/s**2", "final_value": ""}
+    t = Table(title=f"{escape(p.title)}: scenario {scenario}", title_justify="left")
+    t.add_column("metric")
+    t.add_column("value", justify="right")
+    for k, v in r.metrics.items():
+        unit = units_of.get(k, "")
+        txt = "-" if v is None else u.format_quantity(float(v), unit) if unit else f"{v:.6g}"
+        t.add_row(k, txt)
+    out.print(t)
+    out.print(f"{r.stats['steps']} steps, {r.stats['states']} states, {r.stats['wall_time'] * 1e3:.1f} ms in the solver "
+              f"({r.t[r.n_valid - 1] / r.stats['wall_time']:.0f}x real time)")
+    for note in r.notes:
+        out.print(f"[dim]note: {escape(note)}[/]")
+    if written:
+        out.print(f"time histories: {written}")
     if plot is not None:
         out.print(f"figure: {plot}")
 

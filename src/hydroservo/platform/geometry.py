@@ -146,6 +146,8 @@ class Payload(_Section):
     inertia: q_list("kg*m**2") = Field(description="principal moments [Ixx, Iyy, Izz] about the cg, platform axes")
     products: q_list("kg*m**2") | None = Field(None, description="products of inertia [Ixy, Ixz, Iyz] (default 0)")
     gravity: q("m/s**2") = Field(9.80665, description="gravity")
+    includes_rods: bool = Field(False, description="the payload mass already includes the actuators' rods and pistons "
+                                                   "(otherwise the coupled dynamics adds them at the upper joints)")
 
     @model_validator(mode="after")
     def _mass(self):

@@ -82,39 +82,33 @@ def table_lookup(t, p, off_n, off_t, off_v):
 
 
 @_jit
-def command(t, p):
-    """Command value and its first and second time derivatives at time t."""
-    kind = int(p[L.P_CMD_TYPE])
-    x0 = p[L.P_CMD_OFFSET]
-    a = p[L.P_CMD_AMPLITUDE]
-    t0 = p[L.P_CMD_T0]
+def waveform(t, kind, x0, a, t0, f0, f1, duration, fade):
+    """Value, rate and acceleration of a command waveform: constant, step at t0, ramp over
+    ``duration``, sine at f0 or linear chirp f0 -> f1 over ``duration`` (with an optional
+    cosine fade-in over ``fade`` seconds, the faded sines of the acceptance tests)."""
     val, der, acc = x0, 0.0, 0.0
     if kind == L.CMD_STEP:
         if t >= t0:
             val = x0 + a
     elif kind == L.CMD_RAMP:
-        dur = p[L.P_CMD_DURATION]
-        if t >= t0 + dur:
+        if t >= t0 + duration:
             val = x0 + a
         elif t > t0:
-            val = x0 + a * (t - t0) / dur
-            der = a / dur
+            val = x0 + a * (t - t0) / duration
+            der = a / duration
     elif kind == L.CMD_SINE or kind == L.CMD_CHIRP:
         if t > t0:
             tau = t - t0
-            f0 = p[L.P_CMD_F0]
             if kind == L.CMD_SINE:
                 w = 2.0 * math.pi * f0
                 ph = w * tau
                 dph = w
                 ddph = 0.0
             else:  # linear chirp f(tau) = f0 + (f1 - f0) tau / T
-                k = (p[L.P_CMD_F1] - f0) / p[L.P_CMD_DURATION]
+                k = (f1 - f0) / duration
                 ph = 2.0 * math.pi * (f0 * tau + 0.5 * k * tau * tau)
                 dph = 2.0 * math.pi * (f0 + k * tau)
                 ddph = 2.0 * math.pi * k
-            # optional cosine fade-in over cmd_fade seconds (faded sines of the acceptance tests)
-            fade = p[L.P_CMD_FADE]
             env, denv, ddenv = 1.0, 0.0, 0.0
             if fade > 0.0 and tau < fade:
                 wf = math.pi / fade
@@ -125,11 +119,21 @@ def command(t, p):
             val = x0 + a * env * s
             der = a * (denv * s + env * c * dph)
             acc = a * (ddenv * s + 2.0 * denv * c * dph + env * (c * ddph - s * dph * dph))
-    elif kind == L.CMD_TABLE:
+    return val, der, acc
+
+
+@_jit
+def command(t, p):
+    """Command value and its first and second time derivatives at time t."""
+    kind = int(p[L.P_CMD_TYPE])
+    if kind == L.CMD_EXTERNAL:
+        return p[L.P_CMD_OFFSET], p[L.P_CMD_EXT_VEL], p[L.P_CMD_EXT_ACC]
+    if kind == L.CMD_TABLE:
         n = int(p[L.P_N_CMD_TABLE])
         ts = p[L.P_CMD_TABLE_T:L.P_CMD_TABLE_T + n]
         xs = p[L.P_CMD_TABLE_X:L.P_CMD_TABLE_X + n]
         val = np.interp(t, ts, xs)
+        der = 0.0
         if n > 1:
             j = np.searchsorted(ts, t) - 1
             if j < 0:
@@ -137,7 +141,9 @@ def command(t, p):
             if j > n - 2:
                 j = n - 2
             der = (xs[j + 1] - xs[j]) / (ts[j + 1] - ts[j])
-    return val, der, acc
+        return val, der, 0.0
+    return waveform(t, kind, p[L.P_CMD_OFFSET], p[L.P_CMD_AMPLITUDE], p[L.P_CMD_T0], p[L.P_CMD_F0],
+                    p[L.P_CMD_F1], p[L.P_CMD_DURATION], p[L.P_CMD_FADE])
 
 
 @_jit

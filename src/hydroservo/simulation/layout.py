@@ -105,10 +105,13 @@ _PARAMS = (
     ("valve_velocity_gain", 1),     # no-load velocity per unit spool opening (for the loop scaling)
     ("lead_tz", 1), ("lead_tp", 1),
     # command
-    ("cmd_type", 1),                # 0 constant, 1 step, 2 ramp, 3 sine, 4 chirp, 5 table
+    ("cmd_type", 1),                # 0 constant, 1 step, 2 ramp, 3 sine, 4 chirp, 5 table, 6 external
     ("cmd_offset", 1), ("cmd_amplitude", 1), ("cmd_t0", 1), ("cmd_f0", 1), ("cmd_f1", 1),
     ("cmd_duration", 1), ("cmd_fade", 1),
     ("n_cmd_table", 1), ("cmd_table_t", MAX_TABLE), ("cmd_table_x", MAX_TABLE),
+    # external command (cmd_type 6): value in cmd_offset, its rate and acceleration here; written
+    # by a model that couples channels (the six-leg platform computes each leg's command)
+    ("cmd_ext_vel", 1), ("cmd_ext_acc", 1),
     # power failure (seed 000 §1.3): from pf_time the servovalve loses its current (spool to its
     # mechanical bias), a solenoid valve joins the rod port to supply and the cap port drains to
     # return through a metering orifice; the pump stops (accumulators carry the supply)
@@ -128,7 +131,7 @@ for _name, _len in _PARAMS:
 N_PARAMS = _off
 
 #: command types
-CMD_CONST, CMD_STEP, CMD_RAMP, CMD_SINE, CMD_CHIRP, CMD_TABLE = range(6)
+CMD_CONST, CMD_STEP, CMD_RAMP, CMD_SINE, CMD_CHIRP, CMD_TABLE, CMD_EXTERNAL = range(7)
 #: controller modes
 CTRL_OPEN_LOOP, CTRL_POSITION = 0, 1
 #: friction models

@@ -143,6 +143,54 @@ def _derivs(ch: Channel, y: np.ndarray, t: float = 0.0) -> np.ndarray:
     return d
 
 
+def newton_polish(derivs, jacobian, y: np.ndarray, unknown, resid, scale_u: np.ndarray, scale_r: np.ndarray,
+                  max_iter: int = 40) -> tuple[np.ndarray, float]:
+    """Refine a steady state with Newton's method on the model's analytic Jacobian, with
+    backtracking (the lap edges and orifice laws are only piecewise smooth).
+
+    ``derivs(y)`` and ``jacobian(y)`` give f and df/dy of the full state; ``unknown`` are the
+    state indices solved for, ``resid`` the derivative components driven to zero (as many).
+    Needed because a chamber and its port node differ by a tiny pressure across a wide
+    passage: the rates are very sensitive to that difference, and a finite-difference
+    least-squares fit stops on its step tolerance well before the rates vanish.  Returns the
+    state and the last scaled step (max over unknowns of |dy| / scale_u)."""
+    y = y.copy()
+    unknown, resid = list(unknown), list(resid)
+
+    def norm(yy):
+        return float(np.linalg.norm(derivs(yy)[resid] / scale_r))
+
+    step = math.inf
+    for _ in range(max_iter):
+        r = derivs(y)[resid]
+        jm = jacobian(y)[np.ix_(resid, unknown)]
+        try:
+            dy = np.linalg.solve(jm, -r)
+        except np.linalg.LinAlgError:
+            break
+        if not np.all(np.isfinite(dy)):
+            break
+        n0 = norm(y)
+        lam = 1.0
+        while True:
+            yt = y.copy()
+            yt[unknown] += lam * dy
+            if norm(yt) < n0 or lam < 1e-4:
+                break
+            lam *= 0.5
+        y = yt
+        step = float(np.max(np.abs(lam * dy / scale_u)))
+        if step < 1e-13:
+            break
+    return y, step
+
+
+def _jacobian(ch: Channel, y: np.ndarray, t: float = 0.0) -> np.ndarray:
+    J = np.zeros((L.N_STATES, L.N_STATES))
+    M.jacobian(t, np.ascontiguousarray(y), ch.p, J)
+    return J
+
+
 def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: float = 0.0) -> np.ndarray:
     """Initial state at position ``x0``.
 
@@ -187,6 +235,8 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
 
     sol = least_squares(fun, y[unknown] / scale_u, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000)
     y[unknown] = sol.x * scale_u
+    y, _ = newton_polish(lambda yy: _derivs(work, yy, t), lambda yy: _jacobian(work, yy, t), y, unknown, resid,
+                         scale_u, scale_r)
     if hold:
         # controller memory at rest: lead output = its input, hysteresis output = the current
         aux = np.empty(L.N_AUX)

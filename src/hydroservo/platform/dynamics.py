@@ -1,0 +1,443 @@
+"""Coupled dynamics of the six-leg platform: build, equilibrium, run, results.
+
+:class:`PlatformModel` turns a loaded :class:`~hydroservo.platform.geometry.Platform`
+into the flat parameter vector of the compiled model
+(:mod:`hydroservo.platform.dynamics_model`): one channel parameter block per leg,
+made by :meth:`hydroservo.simulation.channel.Channel.from_design` from the leg's
+actuator design (the same valve, chambers, cushions, friction and controller as
+``hydroservo simulate``), and the rigid body of the payload with the actuators'
+rods and pistons as point masses at the upper joints.
+
+States, integrated together by the compiled solver: the pose and its rates (12) and
+each leg's hydraulic states (chamber and port pressures, spool position and velocity,
+and any controller / friction memory the design uses).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from hydroservo.errors import HydroservoError, InputError
+from hydroservo.platform import dynamics_layout as D
+from hydroservo.platform import dynamics_model as DM
+from hydroservo.platform import kinematics as K
+from hydroservo.platform.geometry import Platform
+from hydroservo.simulation import layout as CL
+from hydroservo.simulation.channel import Channel
+from hydroservo.simulation.run import equilibrium as channel_equilibrium
+from hydroservo.simulation.run import newton_polish
+from hydroservo.simulation.run import tolerances as channel_tolerances
+from hydroservo.simulation.solver import STATUS_TEXT, solve
+from hydroservo.simulation.solver_types import continue_at_event
+
+#: channel states integrated per leg (besides the piston x, v which follow from the pose)
+_HYD_ALWAYS = (CL.Y_P1, CL.Y_P2, CL.Y_P1L, CL.Y_P2L, CL.Y_XV, CL.Y_VV)
+
+
+class PlatformSimulationError(HydroservoError):
+    """The coupled integration failed; ``result`` keeps everything computed up to then."""
+
+    def __init__(self, message: str, result: "PlatformResult"):
+        super().__init__(message)
+        self.result = result
+
+
+def rigid_body(platform: Platform) -> tuple[float, np.ndarray, np.ndarray, list[str]]:
+    """Mass, cg (platform frame) and inertia about that cg of the moving body: the payload plus
+    each actuator's rod and piston as a point mass at its upper joint (assumption: the rod moves
+    with the upper joint; its rotation about the base joint is not separated).  Where the
+    platform file says the payload already includes the actuators (``payload.includes_rods``),
+    the payload alone."""
+    m0, c0, i0 = platform.payload_mass, platform.payload_cg.astype(float), platform.payload_inertia.astype(float)
+    notes = []
+    rod = platform.rod_mass or 0.0
+    if getattr(platform.spec.payload, "includes_rods", False) or rod <= 0.0:
+        if rod > 0.0:
+            notes.append("rod masses included in the payload (payload.includes_rods)")
+        return m0, c0, i0, notes
+    pts = platform.top
+    m = m0 + 6 * rod
+    cg = (m0 * c0 + rod * pts.sum(axis=0)) / m
+    inertia = i0.copy()
+    d = c0 - cg
+    inertia += m0 * (d @ d * np.eye(3) - np.outer(d, d))
+    for a in pts:
+        d = a - cg
+        inertia += rod * (d @ d * np.eye(3) - np.outer(d, d))
+    notes.append(f"rods and pistons ({rod:.1f} kg each) added at the upper joints")
+    return m, cg, inertia, notes
+
+
+@dataclass
+class PlatformModel:
+    """A platform file made ready for the coupled simulation."""
+
+    platform: Platform
+    channels: list[Channel]
+    p: np.ndarray
+    hyd: np.ndarray                  # channel state indices integrated per leg
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def nh(self) -> int:
+        return len(self.hyd)
+
+    @property
+    def n_states(self) -> int:
+        return D.N_BODY + D.N_LEGS * self.nh
+
+    @classmethod
+    def from_platform(cls, platform: Platform, *, table_rows: int = 0) -> "PlatformModel":
+        channels = [Channel.from_design(d) for d in platform.actuators]
+        mass, cg, inertia, notes = rigid_body(platform)
+        hyd = set(_HYD_ALWAYS)
+        for ch in channels:
+            hyd |= {int(i) for i in ch.active_states()} - {CL.Y_X, CL.Y_V}
+        hyd = np.array(sorted(hyd), dtype=int)
+        if len(hyd) > D.MAX_HYD:
+            raise InputError("legs.actuator", "<design>", f"uses {len(hyd)} hydraulic states per leg; at most {D.MAX_HYD}")
+        # static leg forces at neutral (least squares: also defined for a degenerate layout such as vertical legs)
+        wrench = np.concatenate([[0.0, 0.0, -mass * platform.gravity], np.cross(cg, [0.0, 0.0, -mass * platform.gravity])])
+        f_static = -np.linalg.lstsq(K.jacobian(platform, np.zeros(6)).T, wrench, rcond=None)[0]
+        leg_mass = mass / 6.0
+        # piston position x = L - l0 with mid-stroke at the neutral leg length (the seed's pivot span,
+        # 54 in, exceeds its 52 in oil-column stroke: the difference is kept at the ends)
+        l0 = np.empty(6)
+        for i, ch in enumerate(channels):
+            stroke = ch.get("stroke")
+            l0[i] = platform.length_neutral - 0.5 * stroke
+            span = platform.length_max - platform.length_min
+            if span < stroke - 1e-9 and i == 0:
+                notes.append(f"pivot span {span:.4f} m is shorter than the stroke {stroke:.4f} m: the legs reach their "
+                             "pivot limits before the end stops")
+            # the leg's own mechanics move to the rigid body: unit mass, no load of its own
+            ch.set("mass", 1.0)
+            ch.set("gravity_axial", 0.0)
+            ch.set("spring_rate", 0.0)
+            ch.set("damping", 0.0)
+            ch.set("force_const", 0.0)
+            ch.set("n_force_table", 0)
+            ch.set("force_ref", float(f_static[i]))
+            # contact and bristle damping scaled with the mass the leg actually moves
+            ks = ch.get("stop_stiffness")
+            ch.set("stop_damping", 2.0 * 0.3 * math.sqrt(ks * leg_mass))
+            s0 = ch.get("lugre_sigma0")
+            ch.set("lugre_sigma1", 2.0 * 0.7 * math.sqrt(s0 * leg_mass) * 0.1)
+            ch.set("cmd_type", CL.CMD_EXTERNAL)
+            ch.set("control_mode", CL.CTRL_POSITION)
+            ch.set("bookkeeping", 0)
+        size = D.HEADER_SIZE + D.N_LEGS * D.CHAN_SIZE + max(table_rows, 0) * D.TABLE_COLS
+        p = np.zeros(size)
+        p[D.PP_BASE:D.PP_BASE + 18] = platform.base.ravel()
+        p[D.PP_TOP:D.PP_TOP + 18] = platform.top.ravel()
+        p[D.PP_NEUTRAL_HEIGHT] = platform.neutral_height
+        p[D.PP_MASS] = mass
+        p[D.PP_CG:D.PP_CG + 3] = cg
+        p[D.PP_INERTIA:D.PP_INERTIA + 9] = inertia.ravel()
+        p[D.PP_GRAVITY] = platform.gravity
+        p[D.PP_LMIN:D.PP_LMIN + 6] = l0
+        p[D.PP_NH] = len(hyd)
+        p[D.PP_HYD:D.PP_HYD + len(hyd)] = hyd
+        p[D.PP_TABLE_OFF] = D.HEADER_SIZE + D.N_LEGS * D.CHAN_SIZE
+        p[D.PP_EVENTS_ON] = 1.0
+        model = cls(platform, channels, p, hyd, notes)
+        model._sync_channels()
+        model.hold(np.zeros(6))
+        return model
+
+    # --- parameter helpers -----------------------------------------------------------
+
+    def _sync_channels(self) -> None:
+        for i, ch in enumerate(self.channels):
+            off = D.PP_CHAN0 + i * D.CHAN_SIZE
+            self.p[off:off + D.CHAN_SIZE] = ch.p
+
+    def channel_block(self, i: int) -> np.ndarray:
+        off = D.PP_CHAN0 + i * D.CHAN_SIZE
+        return self.p[off:off + D.CHAN_SIZE]
+
+    def set_channel(self, name: str, value, legs=range(D.N_LEGS)) -> None:
+        """Set one channel parameter (layout name) on the given legs (default all)."""
+        for i in legs:
+            self.channels[i].set(name, value)
+            self.channel_block(i)[CL.PARAM_SLICES[name]] = value
+
+    def copy(self) -> "PlatformModel":
+        return PlatformModel(self.platform, [c.copy() for c in self.channels], self.p.copy(), self.hyd.copy(),
+                             list(self.notes))
+
+    # --- pose commands -----------------------------------------------------------------
+
+    def hold(self, q0) -> None:
+        """Command a constant pose."""
+        self._waveform(CL.CMD_CONST, q0, np.zeros(6))
+
+    def _waveform(self, kind: int, q0, amp, t0: float = 0.0, f0: float = 0.0, f1: float = 0.0,
+                  duration: float = 1.0, fade: float = 0.0) -> None:
+        p = self.p
+        p[D.PP_CMD_KIND] = kind
+        p[D.PP_CMD_Q0:D.PP_CMD_Q0 + 6] = np.asarray(q0, float)
+        p[D.PP_CMD_AMP:D.PP_CMD_AMP + 6] = np.asarray(amp, float)
+        p[D.PP_CMD_T0], p[D.PP_CMD_F0], p[D.PP_CMD_F1] = t0, f0, f1
+        p[D.PP_CMD_DURATION], p[D.PP_CMD_FADE] = duration, fade
+
+    def step(self, q0, amp, t0: float) -> None:
+        """Step of the pose command by ``amp`` (six values) at ``t0`` (add t0 to the tstops)."""
+        self._waveform(CL.CMD_STEP, q0, amp, t0=t0)
+
+    def sine(self, q0, amp, frequency: float, t0: float = 0.0, fade: float = 0.0) -> None:
+        """q0 + amp sin(2 pi f (t - t0)) on the axes where amp is non-zero (optional fade-in)."""
+        self._waveform(CL.CMD_SINE, q0, amp, t0=t0, f0=frequency, fade=fade)
+
+    def chirp(self, q0, amp, f0: float, f1: float, duration: float, t0: float = 0.0) -> None:
+        self._waveform(CL.CMD_CHIRP, q0, amp, t0=t0, f0=f0, f1=f1, duration=duration)
+
+    def table(self, t, pose, rate, accel) -> None:
+        """A tabulated pose command (rows at times t; pose, its rate and acceleration, each
+        (n, 6); linearly interpolated).  The model must have been built with enough table rows."""
+        t = np.asarray(t, float)
+        n = len(t)
+        cap = (len(self.p) - int(self.p[D.PP_TABLE_OFF])) // D.TABLE_COLS
+        if n > cap:
+            self.p = np.concatenate([self.p, np.zeros((n - cap) * D.TABLE_COLS)])
+        if n < 2 or np.any(np.diff(t) <= 0):
+            raise InputError("pose command table", f"{n} rows", "needs at least two rows with strictly increasing time")
+        tab = np.column_stack([t, pose, rate, accel])
+        if not np.all(np.isfinite(tab)):
+            raise InputError("pose command table", "non-finite values", "must be finite")
+        off = int(self.p[D.PP_TABLE_OFF])
+        self.p[off:off + n * D.TABLE_COLS] = tab.ravel()
+        self.p[D.PP_N_TABLE] = n
+        self.p[D.PP_CMD_KIND] = D.PCMD_TABLE
+
+    def commanded_pose(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        qc, qd, qdd = np.empty(6), np.empty(6), np.empty(6)
+        DM.pose_command(float(t), self.p, qc, qd, qdd)
+        return qc, qd, qdd
+
+    # --- state helpers -------------------------------------------------------------------
+
+    def state_names(self) -> list[str]:
+        names = list(K.AXES) + ["d" + a for a in K.AXES]
+        for i in range(D.N_LEGS):
+            names += [f"leg{i + 1}.{CL.STATE_NAMES[k]}" for k in self.hyd]
+        return names
+
+    def derivatives(self, y: np.ndarray, t: float = 0.0) -> np.ndarray:
+        d = np.empty(self.n_states)
+        DM.rhs(float(t), np.ascontiguousarray(y, dtype=float), self.p, d)
+        return d
+
+    def jacobian(self, y: np.ndarray, t: float = 0.0) -> np.ndarray:
+        J = np.zeros((self.n_states, self.n_states))
+        DM.jac(float(t), np.ascontiguousarray(y, dtype=float), self.p, J)
+        return J
+
+    def tolerances(self, rtol: float) -> np.ndarray:
+        """Absolute tolerance per state: rtol times its scale (leg stroke for translations, the
+        stroke over the characteristic length for angles, the channel's own scales for the
+        hydraulic states), as for one channel (simulation.run.tolerances)."""
+        ch = self.channels[0]
+        stroke = ch.get("stroke")
+        vs = max(ch.get("valve_velocity_gain"), 1e-3)
+        lc = self.platform.characteristic_length
+        body = np.array([stroke] * 3 + [stroke / lc] * 3 + [vs] * 3 + [vs / lc] * 3) * rtol
+        parts = [body]
+        for c in self.channels:
+            parts.append(channel_tolerances(c, rtol)[self.hyd])
+        return np.concatenate(parts)
+
+    def equilibrium(self, q0=None, t: float = 0.0) -> np.ndarray:
+        """Platform at rest at (about) the commanded pose ``q0`` (default: the command at ``t``) held
+        by the six position loops under gravity:
+        each leg from the channel equilibrium at its static force, then Newton on the coupled
+        system (unknowns: pose and hydraulic states; residuals: pose accelerations and the
+        hydraulic rates at zero pose rate)."""
+        qc = self.commanded_pose(t)[0]
+        q0 = qc if q0 is None else np.asarray(q0, float)
+        if np.max(np.abs(q0 - qc)) > 1e-9:
+            raise ValueError(f"equilibrium at pose {q0.tolist()} but the command at t = {t} is {qc.tolist()}: "
+                             "set the command first (hold, step, sine, ...)")
+        mass = self.p[D.PP_MASS]
+        cg = self.p[D.PP_CG:D.PP_CG + 3]
+        R = K.rotation(*q0[3:])
+        w = np.array([0.0, 0.0, -mass * self.platform.gravity])
+        f_static = K.static_leg_forces(self.platform, q0, force=w, moment=np.cross(R @ cg, w))
+        lengths = K.inverse(self.platform, q0)
+        y = np.zeros(self.n_states)
+        y[:6] = q0
+        nh = self.nh
+        x_eq = np.empty(6)
+        for i, ch in enumerate(self.channels):
+            c = ch.copy()
+            c.set("force_const", -float(f_static[i]))
+            c.set("mass", mass / 6.0)
+            c.set("cmd_type", CL.CMD_CONST)
+            yi = channel_equilibrium(c, float(lengths[i] - self.p[D.PP_LMIN + i]))
+            y[D.N_BODY + i * nh:D.N_BODY + (i + 1) * nh] = yi[self.hyd]
+            x_eq[i] = yi[CL.Y_X]
+            blk = self.channel_block(i)
+            blk[CL.P_Y_FULL:CL.P_Y_FULL + CL.N_STATES] = yi  # constant values of the other states
+        # the pose the legs hold (each a little off its command, by the error that opens the valve
+        # for the leakage): forward kinematics of the equilibrium leg lengths
+        y[:6] = K.forward(self.platform, x_eq + self.p[D.PP_LMIN:D.PP_LMIN + 6], seed=q0).pose
+        ps = self.channels[0].get("supply_pressure")
+        scale = np.concatenate([[0.01] * 6, np.ones(6), *(_hyd_scale(self.channels[0], self.hyd, ps),) * 6])
+        idx = [i for i in range(self.n_states) if not (6 <= i < 12)]
+        rscale = np.concatenate([[1.0] * 6, *(_hyd_rate_scale(self.channels[0], self.hyd, ps),) * 6])
+        ridx = [i for i in range(self.n_states) if i >= 6]
+
+        y, step = newton_polish(lambda yy: self.derivatives(yy, t), lambda yy: self.jacobian(yy, t), y, idx, ridx,
+                                scale[idx], rscale)
+        res = float(np.max(np.abs(self.derivatives(y, t)[ridx] / rscale)))
+        if not np.isfinite(res) or (res > 1e-6 and step > 1e-9):
+            raise PlatformSimulationError(
+                f"no equilibrium found at pose {q0.tolist()} (largest scaled residual {res:.3g}): "
+                "the legs cannot hold the payload there (check the supply pressure, areas and pose)", None)
+        return y
+
+
+def _hyd_scale(ch: Channel, hyd, ps):
+    s = {CL.Y_P1: ps, CL.Y_P2: ps, CL.Y_P1L: ps, CL.Y_P2L: ps, CL.Y_XV: 1.0, CL.Y_VV: ch.get("valve_wn"),
+         CL.Y_Z: 1e-5, CL.Y_LEAD: 1.0, CL.Y_HYST: 1.0, CL.Y_PS: ps}
+    return np.array([s[int(k)] for k in hyd])
+
+
+def _hyd_rate_scale(ch: Channel, hyd, ps):
+    wn = ch.get("valve_wn")
+    s = {CL.Y_P1: ps * 1e3, CL.Y_P2: ps * 1e3, CL.Y_P1L: ps * 1e3, CL.Y_P2L: ps * 1e3, CL.Y_XV: wn,
+         CL.Y_VV: wn * wn, CL.Y_Z: 1.0, CL.Y_LEAD: 1e3, CL.Y_HYST: 1e3, CL.Y_PS: ps * 1e3}
+    return np.array([s[int(k)] for k in hyd])
+
+
+@dataclass
+class PlatformResult:
+    """Time series of one coupled run (SI).  ``y``: states (``state_names``), ``aux``: the
+    diagnostics of dynamics_layout (origin and angular acceleration, pose command, and per
+    leg its length, velocity, force, command, current, spool, friction, cushion areas,
+    supply flow)."""
+
+    scenario: str
+    title: str
+    t: np.ndarray
+    y: np.ndarray
+    aux: np.ndarray
+    n_valid: int
+    status: int
+    message: str
+    stats: dict
+    model: PlatformModel = field(repr=False)
+    metrics: dict = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
+
+    def pose(self) -> np.ndarray:
+        return self.y[:self.n_valid, 0:6]
+
+    def pose_rate(self) -> np.ndarray:
+        return self.y[:self.n_valid, 6:12]
+
+    def pose_command(self) -> np.ndarray:
+        return self.aux[:self.n_valid, 6:12]
+
+    def origin_acceleration(self) -> np.ndarray:
+        return self.aux[:self.n_valid, 0:3]
+
+    def angular_acceleration(self) -> np.ndarray:
+        return self.aux[:self.n_valid, 3:6]
+
+    def leg(self, name: str) -> np.ndarray:
+        """(n, 6) leg diagnostic (dynamics_layout.LEG_AUX_NAMES) or hydraulic state (p1, p2, ...)."""
+        n = self.n_valid
+        if name in D.LEG_AUX_NAMES:
+            k = D.LEG_AUX_NAMES.index(name)
+            cols = [len(D.AUX_NAMES) + i * len(D.LEG_AUX_NAMES) + k for i in range(D.N_LEGS)]
+            return self.aux[:n, cols]
+        if name in CL.STATE_NAMES and CL.STATE_NAMES.index(name) in list(self.model.hyd):
+            k = list(self.model.hyd).index(CL.STATE_NAMES.index(name))
+            cols = [D.N_BODY + i * self.model.nh + k for i in range(D.N_LEGS)]
+            return self.y[:n, cols]
+        raise KeyError(name)
+
+    def point_kinematics(self, point) -> tuple[np.ndarray, np.ndarray]:
+        """Specific force (platform axes, m/s^2; +g upward at rest) and angular rate (platform
+        axes, rad/s) at a platform-frame point: what an accelerometer / rate-gyro triad there
+        measures.  a_p = a + alpha x r + w x (w x r), f = R^T (a_p - g)."""
+        point = np.asarray(point, float)
+        n = self.n_valid
+        f = np.empty((n, 3))
+        wb = np.empty((n, 3))
+        g = np.array([0.0, 0.0, -self.model.platform.gravity])
+        q, qd = self.pose(), self.pose_rate()
+        a, al = self.origin_acceleration(), self.angular_acceleration()
+        for k in range(n):
+            R = K.rotation(*q[k, 3:])
+            w = K.euler_rate_matrix(*q[k, 3:]) @ qd[k, 3:]
+            r = R @ point
+            ap = a[k] + np.cross(al[k], r) + np.cross(w, np.cross(w, r))
+            f[k] = R.T @ (ap - g)
+            wb[k] = R.T @ w
+        return f, wb
+
+    def to_frame(self):
+        """pandas DataFrame of the valid rows (states, pose command, leg diagnostics)."""
+        import pandas as pd
+
+        n = self.n_valid
+        data = {"t": self.t[:n]}
+        for i, name in enumerate(self.model.state_names()):
+            data[name] = self.y[:n, i]
+        for i, name in enumerate(D.AUX_NAMES):
+            data[name] = self.aux[:n, i]
+        for name in D.LEG_AUX_NAMES:
+            vals = self.leg(name)
+            for i in range(D.N_LEGS):
+                data[f"leg{i + 1}.{name}"] = vals[:, i]
+        return pd.DataFrame(data)
+
+    def write(self, path: str) -> str:
+        df = self.to_frame()
+        if str(path).endswith(".parquet"):
+            df.to_parquet(path, index=False)
+        else:
+            df.to_csv(path, index=False)
+        return str(path)
+
+
+def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *, rtol: float = 1e-6,
+                 tstops=None, scenario: str = "", max_steps: int = 2_000_000, events: bool = True) -> PlatformResult:
+    """Integrate the coupled platform from ``y0`` at t = 0 to ``t_end``; raise
+    PlatformSimulationError (with the partial result) on failure."""
+    p = model.p.copy()
+    p[D.PP_EVENTS_ON] = 1.0 if events else 0.0
+    autonomous = int(p[D.PP_CMD_KIND]) in (D.PCMD_CONST, D.PCMD_STEP)
+    n_ev = D.EVENTS_PER_LEG * D.N_LEGS if events else 0
+    t0 = time.perf_counter()
+    res = solve(DM.rhs, DM.jac, 0.0, t_end, np.asarray(y0, float), p, t_eval=t_eval, rtol=rtol,
+                atol=model.tolerances(rtol), tstops=tstops, events=DM.events if events else None, n_events=n_ev,
+                handler=continue_at_event, max_steps=max_steps, state_names=model.state_names(),
+                autonomous=autonomous)
+    wall = time.perf_counter() - t0
+    n = res.n_valid
+    aux = np.full((len(res.t), D.N_AUX), np.nan)
+    if n:
+        DM.outputs(np.ascontiguousarray(res.t), np.ascontiguousarray(res.y), n, p, aux)
+    stats = {"steps": res.n_steps, "rejected": res.n_rejected, "rhs_evaluations": res.n_rhs, "jacobians": res.n_jac,
+             "events": res.n_events_total, "wall_time": wall, "states": model.n_states}
+    out = PlatformResult(scenario, model.platform.title, res.t, res.y, aux, n, res.status,
+                         STATUS_TEXT.get(res.status, "unknown"), stats, model, notes=list(model.notes))
+    if res.status != 0:
+        raise PlatformSimulationError(
+            f"platform simulation failed at t = {res.t_final:.6g} s: {res.message}. "
+            f"The {n} output rows up to that time are kept.", out)
+    if not np.all(np.isfinite(res.y[:n])):
+        raise PlatformSimulationError("the solver returned non-finite values without reporting a failure", out)
+    return out

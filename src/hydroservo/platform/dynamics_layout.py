@@ -1,0 +1,97 @@
+"""Index layout of the coupled six-leg platform model's state and parameter vectors.
+
+State ``y`` (length ``12 + 6 nh``)::
+
+    y[0:6]    pose q = [x, y, z, roll, pitch, yaw] (m, rad), as in platform.kinematics
+    y[6:12]   pose rates dq/dt (m/s, Euler-angle rates rad/s)
+    y[12 + i nh + k]   hydraulic state k of leg i: channel state index HYD[k]
+                       (p1, p2, p1l, p2l, xv, vv and, where the design uses them, z, lead, hyst)
+
+A leg's piston position and velocity are not states: they follow from the pose
+(x_i = L_i(q) - L_min,i, v_i = dL_i/dt), which is what couples the six channels
+through the rigid payload.
+
+Parameter vector ``p``: a fixed header (the ``PP_*`` slots below), then six
+channel parameter blocks of ``layout.N_PARAMS`` each (offset ``PP_CHAN0 + i N_PARAMS``),
+then the pose-command table (offset in ``PP_TABLE_OFF``).  Channel blocks are the
+single-channel model's own vectors (simulation.layout), so every component
+equation is the channel model's; only the mechanical part differs (the leg
+sees a unit mass and no load of its own, so the channel's "acceleration" is
+the actuator's net force on the leg, see dynamics_model).
+"""
+
+from __future__ import annotations
+
+from hydroservo.simulation import layout as CL
+
+N_LEGS = 6
+N_BODY = 12
+
+#: pose-command kinds
+PCMD_CONST, PCMD_STEP, PCMD_SINE, PCMD_CHIRP, PCMD_TABLE = 0, 1, 3, 4, 5
+#: largest number of hydraulic states per leg (every channel state except x, v, ps, m_in, m_out)
+MAX_HYD = 9
+
+_HEADER = (
+    ("base", 18), ("top", 18), ("neutral_height", 1),
+    ("mass", 1), ("cg", 3), ("inertia", 9), ("gravity", 1),   # rigid body incl. the rods (about cg, platform axes)
+    ("lmin", N_LEGS),
+    ("nh", 1), ("hyd", MAX_HYD),
+    # pose command: q_c(t) = q0 + amp * s(t) with the channel's waveform s (unit amplitude) per axis
+    ("cmd_kind", 1), ("cmd_q0", 6), ("cmd_amp", 6), ("cmd_t0", 1), ("cmd_f0", 1), ("cmd_f1", 1),
+    ("cmd_duration", 1), ("cmd_fade", 1),
+    ("n_table", 1), ("table_off", 1),     # table rows: t, q(6), dq(6), ddq(6) -> 19 columns, row-major
+    ("events_on", 1),
+    # scratch
+    ("force", N_LEGS), ("scratch", 2048),
+)
+
+PP: dict[str, int] = {}
+_off = 0
+for _name, _len in _HEADER:
+    PP[_name] = _off
+    globals()["PP_" + _name.upper()] = _off
+    _off += _len
+PP_CHAN0 = _off
+#: scratch workspaces (views carved by dynamics_model.workspace): one per simultaneous use
+WS_SIZE = 400
+N_WS = 5
+HEADER_SIZE = _off
+CHAN_SIZE = CL.N_PARAMS
+TABLE_COLS = 19
+
+PP_BASE: int
+PP_TOP: int
+PP_NEUTRAL_HEIGHT: int
+PP_MASS: int
+PP_CG: int
+PP_INERTIA: int
+PP_GRAVITY: int
+PP_LMIN: int
+PP_NH: int
+PP_HYD: int
+PP_CMD_KIND: int
+PP_CMD_Q0: int
+PP_CMD_AMP: int
+PP_CMD_T0: int
+PP_CMD_F0: int
+PP_CMD_F1: int
+PP_CMD_DURATION: int
+PP_CMD_FADE: int
+PP_N_TABLE: int
+PP_TABLE_OFF: int
+PP_EVENTS_ON: int
+PP_FORCE: int
+PP_SCRATCH: int
+
+#: switching functions per leg (the channel model's)
+EVENTS_PER_LEG = 10
+
+#: diagnostics per output row, platform part (then per leg: LEG_AUX_NAMES)
+AUX_NAMES = (
+    "ax", "ay", "az", "alpha_x", "alpha_y", "alpha_z",          # origin acceleration, angular acceleration (base frame)
+    "cmd_x", "cmd_y", "cmd_z", "cmd_roll", "cmd_pitch", "cmd_yaw",
+)
+LEG_AUX_NAMES = ("length", "velocity", "force", "command", "current", "spool", "force_friction", "cushion_area_cap",
+                 "cushion_area_rod", "flow_supply")
+N_AUX = len(AUX_NAMES) + N_LEGS * len(LEG_AUX_NAMES)

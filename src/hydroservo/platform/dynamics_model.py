@@ -1,0 +1,562 @@
+"""Compiled equations of the six-leg platform: rigid payload + six servo-actuator channels.
+
+Mechanics (Newton-Euler of one rigid body, e.g. Greenwood, *Principles of Dynamics*,
+2nd ed., ch. 7; the Gough-Stewart form of Dasgupta & Mruthyunjaya, Mech. Mach. Theory
+33 (1998) 1135): with the origin acceleration ``a``, the angular acceleration ``alpha``
+(base frame), the cg offset ``r_c = R c`` and the inertia about the cg ``I_w = R I R^T``::
+
+    m a - m [r_c]x alpha                       = F - m w x (w x r_c)
+    m [r_c]x a + (I_w - m [r_c]x [r_c]x) alpha = M_O - w x (I_w w) - m r_c x (w x (w x r_c))
+
+where ``F = sum f_i n_i + m g`` and ``M_O = sum r_i x f_i n_i + r_c x m g`` (leg force
+``f_i`` along the leg unit vector ``n_i`` at the upper joint ``r_i = R a_i``).  The pose
+is integrated in Euler angles: ``alpha = E ddq_ang + (rate products)``
+(platform.kinematics.angular_acceleration).  Assumptions: rigid base and payload,
+point joints; each actuator's rod and piston are point masses at its upper joint
+(folded into the rigid body when the model is built, platform.dynamics); the
+tube's own rotation about the base joint is neglected.
+
+Hydraulics: each leg is the single-channel model (simulation.channel_model.evaluate,
+the same compiled function ``hydroservo simulate`` uses) with its piston position and
+velocity set from the pose, its command from the pose command through the inverse
+kinematics, and a unit moving mass and no load of its own, so that the channel's
+"acceleration" output is the actuator's net axial force on the leg:
+``f_i = f_hydraulic - f_friction + f_stop``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from hydroservo.platform import dynamics_layout as D
+from hydroservo.simulation import channel_model as CM
+from hydroservo.simulation import layout as CL
+from hydroservo.simulation.solver_types import events_function, jac_function, rhs_function
+
+_jit = nb.njit(cache=True, error_model="numpy")
+
+NB = D.N_BODY
+CS = D.CHAN_SIZE
+
+
+@_jit
+def rotation(q, R):
+    """R = Rz(yaw) Ry(pitch) Rx(roll) (platform.kinematics.rotation)."""
+    cr, sr = math.cos(q[3]), math.sin(q[3])
+    cp, sp = math.cos(q[4]), math.sin(q[4])
+    cy, sy = math.cos(q[5]), math.sin(q[5])
+    R[0, 0] = cy * cp
+    R[0, 1] = cy * sp * sr - sy * cr
+    R[0, 2] = cy * sp * cr + sy * sr
+    R[1, 0] = sy * cp
+    R[1, 1] = sy * sp * sr + cy * cr
+    R[1, 2] = sy * sp * cr - cy * sr
+    R[2, 0] = -sp
+    R[2, 1] = cp * sr
+    R[2, 2] = cp * cr
+
+
+@_jit
+def euler_rates(q, qd, E, w, alpha_rates):
+    """E (w = E dq_ang), w and the rate-product part of alpha (platform.kinematics)."""
+    cp, sp = math.cos(q[4]), math.sin(q[4])
+    cy, sy = math.cos(q[5]), math.sin(q[5])
+    E[0, 0], E[0, 1], E[0, 2] = cy * cp, -sy, 0.0
+    E[1, 0], E[1, 1], E[1, 2] = sy * cp, cy, 0.0
+    E[2, 0], E[2, 1], E[2, 2] = -sp, 0.0, 1.0
+    dr, dp, dy = qd[3], qd[4], qd[5]
+    for k in range(3):
+        w[k] = E[k, 0] * dr + E[k, 1] * dp + E[k, 2] * dy
+    # alpha_rates = dp (w_yaw x e2) + dr ((w_yaw + dp e2) x e1),  w_yaw = dy e3
+    wy0, wy1, wy2 = dy * E[0, 2], dy * E[1, 2], dy * E[2, 2]
+    e20, e21, e22 = E[0, 1], E[1, 1], E[2, 1]
+    e10, e11, e12 = E[0, 0], E[1, 0], E[2, 0]
+    u0, u1, u2 = wy0 + dp * e20, wy1 + dp * e21, wy2 + dp * e22
+    alpha_rates[0] = dp * (wy1 * e22 - wy2 * e21) + dr * (u1 * e12 - u2 * e11)
+    alpha_rates[1] = dp * (wy2 * e20 - wy0 * e22) + dr * (u2 * e10 - u0 * e12)
+    alpha_rates[2] = dp * (wy0 * e21 - wy1 * e20) + dr * (u0 * e11 - u1 * e10)
+
+
+# --- workspaces -------------------------------------------------------------------------
+# Small arrays live in the scratch part of p (views, no allocation inside the solver's loop).
+_R, _r, _n, _L, _LD, _E, _W, _AR = 0, 9, 27, 45, 51, 57, 66, 69          # geometry
+_M, _A, _RC, _IW, _X, _B, _BB, _COL, _ZERO = 72, 108, 144, 147, 156, 165, 171, 177, 183  # body
+_QC, _QDC, _QDDC, _LC, _LDC, _LDDC, _AL = 186, 192, 198, 204, 210, 216, 222  # command
+_G, _DV, _F, _FX, _FV, _QDD, _C, _QQ, _QV, _QDD2, _YY = 225, 261, 297, 303, 309, 315, 321, 357, 363, 369, 375  # jac
+WS_MAIN, WS_CMD, WS_FD, WS_JAC = 0, 1, 2, 3
+
+
+@_jit
+def workspace(p, k):
+    o = D.PP_SCRATCH + k * D.WS_SIZE
+    return p[o:o + D.WS_SIZE]
+
+
+@_jit
+def leg_geometry(q, qd, p, ws):
+    """Into workspace ws: R, upper-joint vectors r_i = R a_i, unit leg vectors n_i, lengths
+    L_i, rates dL_i/dt, E, w and the rate part of alpha (platform.kinematics.leg_rates)."""
+    R = ws[_R:_R + 9].reshape((3, 3))
+    r = ws[_r:_r + 18].reshape((6, 3))
+    n = ws[_n:_n + 18].reshape((6, 3))
+    L = ws[_L:_L + 6]
+    Ld = ws[_LD:_LD + 6]
+    E = ws[_E:_E + 9].reshape((3, 3))
+    w = ws[_W:_W + 3]
+    euler_rates(q, qd, E, w, ws[_AR:_AR + 3])
+    rotation(q, R)
+    base = p[D.PP_BASE:D.PP_BASE + 18]
+    top = p[D.PP_TOP:D.PP_TOP + 18]
+    px, py, pz = q[0], q[1], p[D.PP_NEUTRAL_HEIGHT] + q[2]
+    for i in range(6):
+        a0, a1, a2 = top[3 * i], top[3 * i + 1], top[3 * i + 2]
+        for k in range(3):
+            r[i, k] = R[k, 0] * a0 + R[k, 1] * a1 + R[k, 2] * a2
+        l0 = px + r[i, 0] - base[3 * i]
+        l1 = py + r[i, 1] - base[3 * i + 1]
+        l2 = pz + r[i, 2] - base[3 * i + 2]
+        ln = math.sqrt(l0 * l0 + l1 * l1 + l2 * l2)
+        L[i] = ln
+        n[i, 0], n[i, 1], n[i, 2] = l0 / ln, l1 / ln, l2 / ln
+        # joint velocity v + w x r
+        vj0 = qd[0] + w[1] * r[i, 2] - w[2] * r[i, 1]
+        vj1 = qd[1] + w[2] * r[i, 0] - w[0] * r[i, 2]
+        vj2 = qd[2] + w[0] * r[i, 1] - w[1] * r[i, 0]
+        Ld[i] = n[i, 0] * vj0 + n[i, 1] * vj1 + n[i, 2] * vj2
+
+
+@_jit
+def leg_accelerations(q, qd, qdd, p, ws):
+    """Leg lengths, rates and accelerations (ws[_LC], [_LDC], [_LDDC]) for a pose trajectory
+    point: the inverse kinematics of the command (platform.kinematics.leg_rates)."""
+    leg_geometry(q, qd, p, ws)
+    r = ws[_r:_r + 18].reshape((6, 3))
+    n = ws[_n:_n + 18].reshape((6, 3))
+    E = ws[_E:_E + 9].reshape((3, 3))
+    w = ws[_W:_W + 3]
+    ar = ws[_AR:_AR + 3]
+    Lc = ws[_L:_L + 6]
+    Ldc = ws[_LD:_LD + 6]
+    Lddc = ws[_LDDC:_LDDC + 6]
+    al = ws[_AL:_AL + 3]
+    for k in range(3):
+        al[k] = E[k, 0] * qdd[3] + E[k, 1] * qdd[4] + E[k, 2] * qdd[5] + ar[k]
+    for i in range(6):
+        ri = r[i]
+        vj0 = qd[0] + w[1] * ri[2] - w[2] * ri[1]
+        vj1 = qd[1] + w[2] * ri[0] - w[0] * ri[2]
+        vj2 = qd[2] + w[0] * ri[1] - w[1] * ri[0]
+        # w x r, w x (w x r), alpha x r
+        wr0, wr1, wr2 = w[1] * ri[2] - w[2] * ri[1], w[2] * ri[0] - w[0] * ri[2], w[0] * ri[1] - w[1] * ri[0]
+        c0 = w[1] * wr2 - w[2] * wr1
+        c1 = w[2] * wr0 - w[0] * wr2
+        c2 = w[0] * wr1 - w[1] * wr0
+        a0 = qdd[0] + al[1] * ri[2] - al[2] * ri[1] + c0
+        a1 = qdd[1] + al[2] * ri[0] - al[0] * ri[2] + c1
+        a2 = qdd[2] + al[0] * ri[1] - al[1] * ri[0] + c2
+        ldot = Ldc[i]
+        u0, u1, u2 = vj0 - ldot * n[i, 0], vj1 - ldot * n[i, 1], vj2 - ldot * n[i, 2]
+        Lddc[i] = n[i, 0] * a0 + n[i, 1] * a1 + n[i, 2] * a2 + (u0 * u0 + u1 * u1 + u2 * u2) / Lc[i]
+
+
+@_jit
+def pose_command(t, p, qc, qdc, qddc):
+    """The pose command at t: q0 + amp * s(t) with the channel model's waveform, or the
+    table (rows t, q, dq, ddq; linear interpolation of each column)."""
+    kind = int(p[D.PP_CMD_KIND])
+    if kind == D.PCMD_TABLE:
+        n = int(p[D.PP_N_TABLE])
+        off = int(p[D.PP_TABLE_OFF])
+        tab = p[off:off + n * D.TABLE_COLS].reshape((n, D.TABLE_COLS))
+        ts = tab[:, 0]
+        j = np.searchsorted(ts, t) - 1
+        if j < 0:
+            j = 0
+        if j > n - 2:
+            j = n - 2
+        span = ts[j + 1] - ts[j]
+        f = (t - ts[j]) / span
+        if f < 0.0:
+            f = 0.0
+        if f > 1.0:
+            f = 1.0
+        for k in range(6):
+            qc[k] = tab[j, 1 + k] + f * (tab[j + 1, 1 + k] - tab[j, 1 + k])
+            qdc[k] = tab[j, 7 + k] + f * (tab[j + 1, 7 + k] - tab[j, 7 + k])
+            qddc[k] = tab[j, 13 + k] + f * (tab[j + 1, 13 + k] - tab[j, 13 + k])
+        return
+    s, ds, dds = CM.waveform(t, kind, 0.0, 1.0, p[D.PP_CMD_T0], p[D.PP_CMD_F0], p[D.PP_CMD_F1],
+                             p[D.PP_CMD_DURATION], p[D.PP_CMD_FADE])
+    for k in range(6):
+        a = p[D.PP_CMD_AMP + k]
+        qc[k] = p[D.PP_CMD_Q0 + k] + a * s
+        qdc[k] = a * ds
+        qddc[k] = a * dds
+
+
+@_jit
+def solve6(A, b):
+    """Solve the 6x6 system A x = b in place (b <- x) by Gaussian elimination with partial
+    pivoting (A is overwritten)."""
+    nn = 6
+    for c in range(nn):
+        piv = c
+        big = abs(A[c, c])
+        for r_ in range(c + 1, nn):
+            if abs(A[r_, c]) > big:
+                big = abs(A[r_, c])
+                piv = r_
+        if piv != c:
+            for k in range(nn):
+                A[c, k], A[piv, k] = A[piv, k], A[c, k]
+            b[c], b[piv] = b[piv], b[c]
+        inv = 1.0 / A[c, c]
+        for r_ in range(c + 1, nn):
+            f = A[r_, c] * inv
+            if f != 0.0:
+                for k in range(c, nn):
+                    A[r_, k] -= f * A[c, k]
+                b[r_] -= f * b[c]
+    for c in range(nn - 1, -1, -1):
+        s = b[c]
+        for k in range(c + 1, nn):
+            s -= A[c, k] * b[k]
+        b[c] = s / A[c, c]
+
+
+@_jit
+def mass_matrix(p, ws):
+    """The 6x6 matrix of the Newton-Euler equations above (origin acceleration, alpha) into
+    ws[_M], with r_c and I_w, for the rotation already in ws[_R]."""
+    R = ws[_R:_R + 9].reshape((3, 3))
+    M = ws[_M:_M + 36].reshape((6, 6))
+    rc = ws[_RC:_RC + 3]
+    Iw = ws[_IW:_IW + 9].reshape((3, 3))
+    X = ws[_X:_X + 9].reshape((3, 3))
+    m = p[D.PP_MASS]
+    c = p[D.PP_CG:D.PP_CG + 3]
+    Ib = p[D.PP_INERTIA:D.PP_INERTIA + 9].reshape((3, 3))
+    for k in range(3):
+        rc[k] = R[k, 0] * c[0] + R[k, 1] * c[1] + R[k, 2] * c[2]
+    for i in range(3):  # I_w = R Ib R^T
+        for j in range(3):
+            s = 0.0
+            for k in range(3):
+                for l in range(3):
+                    s += R[i, k] * Ib[k, l] * R[j, l]
+            Iw[i, j] = s
+    X[0, 0], X[0, 1], X[0, 2] = 0.0, -rc[2], rc[1]   # [rc]x
+    X[1, 0], X[1, 1], X[1, 2] = rc[2], 0.0, -rc[0]
+    X[2, 0], X[2, 1], X[2, 2] = -rc[1], rc[0], 0.0
+    for i in range(3):
+        for j in range(3):
+            M[i, j] = m if i == j else 0.0
+            M[i, 3 + j] = -m * X[i, j]
+            M[3 + i, j] = m * X[i, j]
+            xx = 0.0
+            for k in range(3):
+                xx += X[i, k] * X[k, j]
+            M[3 + i, 3 + j] = Iw[i, j] - m * xx
+
+
+@_jit
+def body_acceleration(q, qd, F, p, ws, qdd, c_out, want_c):
+    """Pose accelerations qdd from the leg forces F (Newton-Euler above), with the leg
+    geometry of (q, qd) already in ws.  If want_c, also c_out[:, i] = d qdd / d F_i."""
+    r = ws[_r:_r + 18].reshape((6, 3))
+    n = ws[_n:_n + 18].reshape((6, 3))
+    E = ws[_E:_E + 9].reshape((3, 3))
+    w = ws[_W:_W + 3]
+    ar = ws[_AR:_AR + 3]
+    mass_matrix(p, ws)
+    M = ws[_M:_M + 36].reshape((6, 6))
+    A = ws[_A:_A + 36].reshape((6, 6))
+    rc = ws[_RC:_RC + 3]
+    Iw = ws[_IW:_IW + 9].reshape((3, 3))
+    b = ws[_B:_B + 6]
+    m = p[D.PP_MASS]
+    g = p[D.PP_GRAVITY]
+    for k in range(6):
+        b[k] = 0.0
+    for i in range(6):
+        fi = F[i]
+        b[0] += fi * n[i, 0]
+        b[1] += fi * n[i, 1]
+        b[2] += fi * n[i, 2]
+        b[3] += fi * (r[i, 1] * n[i, 2] - r[i, 2] * n[i, 1])
+        b[4] += fi * (r[i, 2] * n[i, 0] - r[i, 0] * n[i, 2])
+        b[5] += fi * (r[i, 0] * n[i, 1] - r[i, 1] * n[i, 0])
+    # gravity (0, 0, -g m) at the cg
+    b[2] -= m * g
+    b[3] += rc[1] * (-m * g)
+    b[4] -= rc[0] * (-m * g)
+    # velocity products: w x (w x rc), w x (Iw w)
+    wr0, wr1, wr2 = w[1] * rc[2] - w[2] * rc[1], w[2] * rc[0] - w[0] * rc[2], w[0] * rc[1] - w[1] * rc[0]
+    cc0 = w[1] * wr2 - w[2] * wr1
+    cc1 = w[2] * wr0 - w[0] * wr2
+    cc2 = w[0] * wr1 - w[1] * wr0
+    iw0 = Iw[0, 0] * w[0] + Iw[0, 1] * w[1] + Iw[0, 2] * w[2]
+    iw1 = Iw[1, 0] * w[0] + Iw[1, 1] * w[1] + Iw[1, 2] * w[2]
+    iw2 = Iw[2, 0] * w[0] + Iw[2, 1] * w[1] + Iw[2, 2] * w[2]
+    b[0] -= m * cc0
+    b[1] -= m * cc1
+    b[2] -= m * cc2
+    b[3] -= (w[1] * iw2 - w[2] * iw1) + m * (rc[1] * cc2 - rc[2] * cc1)
+    b[4] -= (w[2] * iw0 - w[0] * iw2) + m * (rc[2] * cc0 - rc[0] * cc2)
+    b[5] -= (w[0] * iw1 - w[1] * iw0) + m * (rc[0] * cc1 - rc[1] * cc0)
+    A[:, :] = M
+    solve6(A, b)
+    _euler_acc(E, b, ar, qdd)
+    if want_c:
+        bb = ws[_BB:_BB + 6]
+        col = ws[_COL:_COL + 6]
+        zero = ws[_ZERO:_ZERO + 3]
+        zero[:] = 0.0
+        for i in range(6):
+            bb[0], bb[1], bb[2] = n[i, 0], n[i, 1], n[i, 2]
+            bb[3] = r[i, 1] * n[i, 2] - r[i, 2] * n[i, 1]
+            bb[4] = r[i, 2] * n[i, 0] - r[i, 0] * n[i, 2]
+            bb[5] = r[i, 0] * n[i, 1] - r[i, 1] * n[i, 0]
+            A[:, :] = M
+            solve6(A, bb)
+            _euler_acc(E, bb, zero, col)
+            for k in range(6):
+                c_out[k, i] = col[k]
+
+
+@_jit
+def _euler_acc(E, acc, ar, qdd):
+    """qdd = [a; E^-1 (alpha - ar)] for E = [[cy cp, -sy, 0], [sy cp, cy, 0], [-sp, 0, 1]]."""
+    x0, x1, x2 = acc[3] - ar[0], acc[4] - ar[1], acc[5] - ar[2]
+    qdd[0], qdd[1], qdd[2] = acc[0], acc[1], acc[2]
+    # rows 0-1: [cy cp, -sy; sy cp, cy] [dr, dp] = [x0, x1]  (determinant cp)
+    cy, sy = E[1, 1], -E[0, 1]
+    cp = E[0, 0] / cy if abs(cy) > 0.5 else E[1, 0] / sy
+    dr = (cy * x0 + sy * x1) / cp
+    qdd[3] = dr
+    qdd[4] = -sy * x0 + cy * x1
+    qdd[5] = x2 - E[2, 0] * dr
+
+
+@_jit
+def _leg_state(i, y, p, ws, nh):
+    """The channel block of leg i with its full state filled in from the platform state (leg
+    lengths and rates from the geometry in ws)."""
+    off = D.PP_CHAN0 + i * CS
+    pc = p[off:off + CS]
+    yf = pc[CL.P_Y_FULL:CL.P_Y_FULL + CL.N_STATES]
+    yf[CL.Y_X] = ws[_L + i] - p[D.PP_LMIN + i]
+    yf[CL.Y_V] = ws[_LD + i]
+    base = NB + i * nh
+    for k in range(nh):
+        yf[int(p[D.PP_HYD + k])] = y[base + k]
+    return pc, yf
+
+
+@_jit
+def _leg_commands(t, p):
+    """Write each leg's command (position from the stroke origin, rate, acceleration) into its
+    channel block: the pose command through the inverse kinematics."""
+    ws = workspace(p, WS_CMD)
+    qc = ws[_QC:_QC + 6]
+    qdc = ws[_QDC:_QDC + 6]
+    qddc = ws[_QDDC:_QDDC + 6]
+    pose_command(t, p, qc, qdc, qddc)
+    leg_accelerations(qc, qdc, qddc, p, ws)
+    for i in range(6):
+        off = D.PP_CHAN0 + i * CS
+        p[off + CL.P_CMD_OFFSET] = ws[_L + i] - p[D.PP_LMIN + i]
+        p[off + CL.P_CMD_EXT_VEL] = ws[_LD + i]
+        p[off + CL.P_CMD_EXT_ACC] = ws[_LDDC + i]
+
+
+@_jit
+def _forces(t, y, p, ws, dydt, want_d):
+    """Geometry of y into ws, each leg's channel evaluated: leg forces into p[force] and (if
+    want_d) the hydraulic rates into dydt."""
+    nh = int(p[D.PP_NH])
+    leg_geometry(y[0:6], y[6:12], p, ws)
+    _leg_commands(t, p)
+    F = p[D.PP_FORCE:D.PP_FORCE + 6]
+    for i in range(6):
+        pc, yf = _leg_state(i, y, p, ws, nh)
+        df = pc[CL.P_D_FULL:CL.P_D_FULL + CL.N_STATES]
+        CM.evaluate(t, yf, pc, df, df, False)
+        F[i] = df[CL.Y_V]  # unit mass: the net axial force of the actuator on the leg
+        if want_d:
+            base = NB + i * nh
+            for k in range(nh):
+                dydt[base + k] = df[int(p[D.PP_HYD + k])]
+    return F
+
+
+@rhs_function
+def rhs(t, y, p, dydt):
+    """The coupled platform in the solver's signature."""
+    ws = workspace(p, WS_MAIN)
+    F = _forces(t, y, p, ws, dydt, True)
+    qdd = ws[_QDD:_QDD + 6]
+    C = ws[_C:_C + 36].reshape((6, 6))
+    body_acceleration(y[0:6], y[6:12], F, p, ws, qdd, C, False)
+    for k in range(6):
+        dydt[k] = y[6 + k]
+        dydt[6 + k] = qdd[k]
+
+
+@jac_function
+def jac(t, y, p, J):
+    """Jacobian of :func:`rhs`: the channels' analytic Jacobians (channel_model.jacobian)
+    chained through the leg kinematics, the body's response to the leg forces (solved), and
+    forward differences of the rigid-body part with the leg forces held."""
+    nh = int(p[D.PP_NH])
+    ws = workspace(p, WS_MAIN)
+    wf = workspace(p, WS_FD)
+    wj = workspace(p, WS_JAC)
+    q = y[0:6]
+    qd = y[6:12]
+    F0 = _forces(t, y, p, ws, J[0], False)
+    F = wj[_F:_F + 6]
+    F[:] = F0
+    n = ws[_n:_n + 18].reshape((6, 3))
+    r = ws[_r:_r + 18].reshape((6, 3))
+    E = ws[_E:_E + 9].reshape((3, 3))
+    Ld = ws[_LD:_LD + 6]
+    # G_i = dL_i/dq = [n_i, (r_i x n_i)^T E]; v_i = G_i qd
+    G = wj[_G:_G + 36].reshape((6, 6))
+    for i in range(6):
+        G[i, 0], G[i, 1], G[i, 2] = n[i, 0], n[i, 1], n[i, 2]
+        c0 = r[i, 1] * n[i, 2] - r[i, 2] * n[i, 1]
+        c1 = r[i, 2] * n[i, 0] - r[i, 0] * n[i, 2]
+        c2 = r[i, 0] * n[i, 1] - r[i, 1] * n[i, 0]
+        for j in range(3):
+            G[i, 3 + j] = c0 * E[0, j] + c1 * E[1, j] + c2 * E[2, j]
+    # dv_i/dq: forward differences of the leg rates
+    dV = wj[_DV:_DV + 36].reshape((6, 6))
+    qq = wj[_QQ:_QQ + 6]
+    qv = wj[_QV:_QV + 6]
+    for j in range(6):
+        qq[:] = q
+        h = 1e-7 * max(1.0, abs(q[j]))
+        qq[j] += h
+        leg_geometry(qq, qd, p, wf)
+        for i in range(6):
+            dV[i, j] = (wf[_LD + i] - Ld[i]) / h
+    Fx = wj[_FX:_FX + 6]
+    Fv = wj[_FV:_FV + 6]
+    for i in range(6):
+        pc, yf = _leg_state(i, y, p, ws, nh)
+        jf = pc[CL.P_J_FULL:CL.P_J_FULL + CL.N_STATES * CL.N_STATES].reshape((CL.N_STATES, CL.N_STATES))
+        jf[:, :] = 0.0
+        CM.jacobian(t, yf, pc, jf)
+        base = NB + i * nh
+        for a in range(nh):
+            ha = int(p[D.PP_HYD + a])
+            jx, jv = jf[ha, CL.Y_X], jf[ha, CL.Y_V]
+            for b in range(nh):
+                J[base + a, base + b] = jf[ha, int(p[D.PP_HYD + b])]
+            for j in range(6):
+                J[base + a, j] = jx * G[i, j] + jv * dV[i, j]
+                J[base + a, 6 + j] = jv * G[i, j]
+        Fx[i] = jf[CL.Y_V, CL.Y_X]
+        Fv[i] = jf[CL.Y_V, CL.Y_V]
+    qdd = wj[_QDD:_QDD + 6]
+    C = wj[_C:_C + 36].reshape((6, 6))
+    body_acceleration(q, qd, F, p, ws, qdd, C, True)
+    # body rows: d qdd / d h_i = C[:, i] dF_i/dh_i
+    for i in range(6):
+        pc = p[D.PP_CHAN0 + i * CS:D.PP_CHAN0 + (i + 1) * CS]
+        jf = pc[CL.P_J_FULL:CL.P_J_FULL + CL.N_STATES * CL.N_STATES].reshape((CL.N_STATES, CL.N_STATES))
+        base = NB + i * nh
+        for b in range(nh):
+            fb = jf[CL.Y_V, int(p[D.PP_HYD + b])]
+            if fb != 0.0:
+                for k in range(6):
+                    J[6 + k, base + b] = C[k, i] * fb
+    # rigid-body part with the forces held (forward differences) plus the force chain
+    qdd2 = wj[_QDD2:_QDD2 + 6]
+    for j in range(12):
+        qq[:] = q
+        qv[:] = qd
+        if j < 6:
+            h = 1e-7 * max(1.0, abs(q[j]))
+            qq[j] += h
+        else:
+            h = 1e-7 * max(1.0, abs(qd[j - 6]))
+            qv[j - 6] += h
+        leg_geometry(qq, qv, p, wf)
+        body_acceleration(qq, qv, F, p, wf, qdd2, C, False)
+        for k in range(6):
+            J[6 + k, j] = (qdd2[k] - qdd[k]) / h
+    for j in range(6):
+        for i in range(6):
+            dFq = Fx[i] * G[i, j] + Fv[i] * dV[i, j]
+            dFqd = Fv[i] * G[i, j]
+            for k in range(6):
+                J[6 + k, j] += C[k, i] * dFq
+                J[6 + k, 6 + j] += C[k, i] * dFqd
+    for k in range(6):
+        J[k, 6 + k] = 1.0
+
+
+@events_function
+def events(t, y, p, g):
+    """The channel model's switching functions for each leg (cushion entries, end stops,
+    spool limits, lap edges), on the leg positions the pose gives."""
+    if p[D.PP_EVENTS_ON] < 0.5:
+        return
+    nh = int(p[D.PP_NH])
+    ws = workspace(p, WS_FD)
+    leg_geometry(y[0:6], y[6:12], p, ws)
+    for i in range(6):
+        pc, yf = _leg_state(i, y, p, ws, nh)
+        CM._events_full(t, yf, pc, g[D.EVENTS_PER_LEG * i:D.EVENTS_PER_LEG * (i + 1)])
+
+
+@_jit
+def outputs(t_arr, y_arr, n_valid, p, aux_out):
+    """Diagnostics at each valid output row (dynamics_layout.AUX_NAMES, then per leg)."""
+    nh = int(p[D.PP_NH])
+    nl = len(D.LEG_AUX_NAMES)
+    na = len(D.AUX_NAMES)
+    aux = np.empty(CL.N_AUX)
+    d = np.empty(CL.N_STATES)
+    F = np.empty(6)
+    qdd = np.empty(6)
+    C = np.empty((6, 6))
+    qc = np.empty(6)
+    qdc = np.empty(6)
+    qddc = np.empty(6)
+    ws = workspace(p, WS_MAIN)
+    for row in range(n_valid):
+        t = t_arr[row]
+        y = y_arr[row]
+        leg_geometry(y[0:6], y[6:12], p, ws)
+        _leg_commands(t, p)
+        out = aux_out[row]
+        for i in range(6):
+            pc, yf = _leg_state(i, y, p, ws, nh)
+            CM.evaluate(t, yf, pc, d, aux, True)
+            F[i] = d[CL.Y_V]
+            o = na + i * nl
+            out[o + 0] = ws[_L + i]
+            out[o + 1] = ws[_LD + i]
+            out[o + 2] = F[i]
+            out[o + 3] = pc[CL.P_CMD_OFFSET] + p[D.PP_LMIN + i]
+            out[o + 4] = aux[CL.A_CURRENT]
+            out[o + 5] = aux[CL.A_SPOOL]
+            out[o + 6] = aux[CL.A_FORCE_FRICTION]
+            out[o + 7] = aux[CL.A_CUSHION_AREA_CAP]
+            out[o + 8] = aux[CL.A_CUSHION_AREA_ROD]
+            out[o + 9] = aux[CL.A_FLOW_SUPPLY]
+        body_acceleration(y[0:6], y[6:12], F, p, ws, qdd, C, False)
+        E = ws[_E:_E + 9].reshape((3, 3))
+        ar = ws[_AR:_AR + 3]
+        for k in range(3):  # origin acceleration and angular acceleration, base frame
+            out[k] = qdd[k]
+            out[3 + k] = E[k, 0] * qdd[3] + E[k, 1] * qdd[4] + E[k, 2] * qdd[5] + ar[k]
+        pose_command(t, p, qc, qdc, qddc)
+        for k in range(6):
+            out[6 + k] = qc[k]

@@ -1,0 +1,215 @@
+"""Hydraulic modes of the six-leg platform (seed 000 §2.3.1).
+
+Two ways, side by side:
+
+* **linearised coupled model**: the Jacobian of the nonlinear platform equations
+  (platform.dynamics_model.jac: the six channels' analytic Jacobians chained through
+  the leg kinematics into the rigid body) at the equilibrium of a pose.  ``valves =
+  "closed"``: each spool held where the loop has it at rest and its dynamics removed
+  (the single-channel convention of hydroservo.linear.linearize: the flow-pressure
+  slope of the valve at null stays, which for an underlapped valve is what damps the
+  modes); ``"open"``: the six position loops, spools and all, closed.  Coulomb friction,
+  threshold and hysteresis have no slope at rest and are left out (as for one channel).
+* **seed 000 eq. 2.26**: ``M x'' = A x - k B B^T x`` with ``B^T`` the leg Jacobian
+  (dL = B^T dq), ``k`` the blocked-port oil-column stiffness of eq. 2.17 at each leg's
+  position (hydroservo.calcs.stiffness.oil_column_stiffness, the same relation as
+  ``hydroservo calc``) and ``A`` the geometric stiffness of the leg forces holding
+  the payload.  The modes are the square roots of the eigenvalues of
+  ``M^-1 (A - k B B^T)``.  Here ``M^-1 A`` and ``M^-1 B`` come from the compiled body
+  equations (forward differences with the leg forces held, and the response to a unit
+  leg force), so the two methods share the mechanics and differ in the hydraulics only.
+
+Mode labels follow the seed's table: surge-pitch, heave, sway-roll, yaw, from the
+dominant components of each mode shape (rotations multiplied by the platform's
+characteristic length so that they compare with translations).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydroservo.calcs.stiffness import oil_column_stiffness
+from hydroservo.platform import dynamics_layout as D
+from hydroservo.platform import dynamics_model as DM
+from hydroservo.platform import kinematics as K
+from hydroservo.platform.dynamics import PlatformModel
+from hydroservo.simulation import layout as CL
+
+#: seed 000 §2.3.1 table (Hz): modes at S = 30 in and at S = 15 or 45 in
+SEED_MODES = {
+    "labels": ("surge-pitch", "surge-pitch", "heave", "sway-roll", "sway-roll", "yaw"),
+    "S=30in": (4.5, 26.6, 8.27, 4.53, 14.6, 15.6),
+    "S=15/45in": (5.74, 33.4, 10.4, 5.7, 18.1, 19.5),
+}
+
+
+@dataclass
+class Mode:
+    frequency: float          # Hz (undamped natural frequency |lambda| / 2 pi)
+    damping: float            # damping ratio -Re(lambda) / |lambda|
+    label: str
+    shape: np.ndarray         # six pose components, normalised (rotations x characteristic length), max |.| = 1
+
+    def as_dict(self) -> dict:
+        return {"frequency": self.frequency, "damping": self.damping, "label": self.label,
+                "shape": [float(v) for v in self.shape]}
+
+
+def label_of(shape: np.ndarray) -> str:
+    """surge-pitch / heave / sway-roll / yaw from the dominant pose components (x, y, z, roll,
+    pitch, yaw; rotations already scaled to lengths)."""
+    a = np.abs(shape)
+    groups = {"surge-pitch": a[0] ** 2 + a[4] ** 2, "sway-roll": a[1] ** 2 + a[3] ** 2,
+              "heave": a[2] ** 2, "yaw": a[5] ** 2}
+    return max(groups, key=groups.get)
+
+
+def _linear_model(model: PlatformModel, q0, valves: str):
+    if valves not in ("open", "closed"):
+        from hydroservo.errors import InputError
+
+        raise InputError("--valves", valves, "must be 'open' or 'closed'")
+    m = model.copy()
+    m.set_channel("coulomb", 0.0)
+    m.set_channel("stiction", 0.0)
+    m.set_channel("threshold", 0.0)
+    m.set_channel("hysteresis", 0.0)
+    m.hold(q0)
+    y0 = m.equilibrium(q0)
+    J = m.jacobian(y0)
+    keep = list(range(m.n_states))
+    if valves == "closed":
+        drop = {CL.Y_XV, CL.Y_VV, CL.Y_LEAD, CL.Y_HYST}
+        keep = list(range(D.N_BODY))
+        for i in range(D.N_LEGS):
+            keep += [D.N_BODY + i * m.nh + k for k, s in enumerate(m.hyd) if int(s) not in drop]
+    return m, y0, J[np.ix_(keep, keep)]
+
+
+def _modes_from_eig(lam: np.ndarray, vecs: np.ndarray, lc: float, n: int = 6) -> list[Mode]:
+    """The n oscillatory modes with the largest pose participation (first 6 rows of each vector)."""
+    cands = []
+    for k in range(len(lam)):
+        if lam[k].imag <= 1e-9 * max(abs(lam[k]), 1.0):
+            continue
+        v = vecs[:6, k].copy()
+        v[3:] *= lc
+        full = vecs[:, k]
+        # pose participation: the pose part's share of the (state-scaled) eigenvector
+        part = np.linalg.norm(vecs[:6, k]) / max(np.linalg.norm(full[:12]), 1e-300)
+        cands.append((part * np.linalg.norm(v), k, v))
+    cands.sort(key=lambda c: -c[0])
+    modes = []
+    for _, k, v in cands[:n]:
+        # real shape: rotate the complex vector so that its largest component is real
+        j = int(np.argmax(np.abs(v)))
+        v = (v * np.exp(-1j * np.angle(v[j]))).real
+        v = v / np.max(np.abs(v))
+        wn = abs(lam[k])
+        modes.append(Mode(wn / (2 * math.pi), -lam[k].real / wn, label_of(v), v))
+    modes.sort(key=lambda md: md.frequency)
+    return modes
+
+
+def linearised_modes(model: PlatformModel, q0=None, valves: str = "closed") -> tuple[list[Mode], dict]:
+    """Six natural frequencies, damping ratios and labelled mode shapes of the linearised coupled
+    model at the equilibrium of pose ``q0``."""
+    q0 = np.zeros(6) if q0 is None else np.asarray(q0, float)
+    m, y0, A = _linear_model(model, q0, valves)
+    # scale states so that the eigenvectors' pose part is comparable across units
+    lam, vecs = np.linalg.eig(A)
+    modes = _modes_from_eig(lam, vecs, model.platform.characteristic_length)
+    info = {"pose": q0.tolist(), "valves": valves, "states": int(A.shape[0]),
+            "leg_lengths": K.inverse(model.platform, y0[:6]).tolist(),
+            "leg_positions": (K.inverse(model.platform, y0[:6]) - m.p[D.PP_LMIN:D.PP_LMIN + 6]).tolist()}
+    return modes, info
+
+
+def stiffness_modes(model: PlatformModel, q0=None) -> tuple[list[Mode], dict]:
+    """Seed 000 eq. 2.26: eigenvalues of M^-1 (A - k B B^T), with the blocked-port oil-column
+    stiffness k of eq. 2.17 at each leg's position (line and dead volumes included)."""
+    q0 = np.zeros(6) if q0 is None else np.asarray(q0, float)
+    model = model.copy()
+    model.hold(q0)
+    y0 = model.equilibrium(q0)
+    p = model.p.copy()
+    q = np.ascontiguousarray(y0[:6])
+    qd = np.zeros(6)
+    ws = DM.workspace(p, DM.WS_MAIN)
+    F = np.empty(6)
+    DM._forces(0.0, np.ascontiguousarray(y0), p, ws, np.empty(model.n_states), False)
+    F[:] = p[D.PP_FORCE:D.PP_FORCE + 6]
+    qdd0 = np.empty(6)
+    C = np.empty((6, 6))
+    DM.leg_geometry(q, qd, p, ws)
+    DM.body_acceleration(q, qd, F, p, ws, qdd0, C, True)   # C = M^-1 B (pose accelerations per unit leg force)
+    lengths = ws[DM._L:DM._L + 6].copy()
+    G = K.pose_jacobian(model.platform, q)                   # B^T: dL = G dq
+    MA = np.empty((6, 6))                                    # M^-1 A: geometric stiffness, forces held
+    wf = DM.workspace(p, DM.WS_FD)
+    qdd = np.empty(6)
+    for j in range(6):
+        h = 1e-6 * max(1.0, abs(q[j]))
+        qp = q.copy()
+        qp[j] += h
+        DM.leg_geometry(qp, qd, p, wf)
+        DM.body_acceleration(qp, qd, F, p, wf, qdd, np.empty((6, 6)), False)
+        MA[:, j] = (qdd - qdd0) / h
+    ks = np.empty(6)
+    for i, ch in enumerate(model.channels):
+        x = float(lengths[i] - p[D.PP_LMIN + i])
+        ks[i] = float(oil_column_stiffness(x, ch.get("bulk_modulus"), ch.get("area_cap"), ch.get("area_rod"),
+                                           ch.get("stroke"), ch.get("vol_cap") + ch.get("vol_line_cap"),
+                                           ch.get("vol_rod") + ch.get("vol_line_rod")))
+    S = MA - C @ np.diag(ks) @ G
+    lam2, vecs = np.linalg.eig(S)
+    modes = []
+    lc = model.platform.characteristic_length
+    for k in range(6):
+        w2 = -lam2[k].real
+        v = vecs[:, k].real.copy()
+        v[3:] *= lc
+        v = v / np.max(np.abs(v))
+        modes.append(Mode(math.sqrt(max(w2, 0.0)) / (2 * math.pi), 0.0, label_of(v), v))
+    modes.sort(key=lambda md: md.frequency)
+    return modes, {"pose": q0.tolist(), "leg_stiffness": ks.tolist(),
+                   "leg_positions": (lengths - p[D.PP_LMIN:D.PP_LMIN + 6]).tolist()}
+
+
+def heave_for_leg_position(model: PlatformModel, x: float) -> float:
+    """Heave (m from neutral) at which every leg's piston sits at position ``x`` from its
+    stroke origin (the seed's S, measured from the cap end)."""
+    target = x + model.p[D.PP_LMIN]
+    q = np.zeros(6)
+    for _ in range(50):
+        f = K.inverse(model.platform, q)[0] - target
+        dz = 1e-6
+        q2 = q.copy()
+        q2[2] += dz
+        dfdz = (K.inverse(model.platform, q2)[0] - target - f) / dz
+        q[2] -= f / dfdz
+        if abs(f) < 1e-12:
+            break
+    return float(q[2])
+
+
+def mode_table(model: PlatformModel, heaves=None) -> dict:
+    """Modes at several heave positions (default: legs at S = 30 in and S = 15 / 45 in of the
+    seed, when the stroke allows) by both methods, for the CLI and the report."""
+    stroke = model.channels[0].get("stroke")
+    if heaves is None:
+        xs = [0.7620, 0.3810, 1.1430] if stroke > 1.2 else [0.5 * stroke, 0.3 * stroke, 0.7 * stroke]
+        heaves = [heave_for_leg_position(model, x) for x in xs]
+    rows = []
+    for z in heaves:
+        q0 = np.array([0.0, 0.0, z, 0.0, 0.0, 0.0])
+        closed, info = linearised_modes(model, q0, "closed")
+        opened, _ = linearised_modes(model, q0, "open")
+        eq226, info226 = stiffness_modes(model, q0)
+        rows.append({"heave": z, "leg_position": info["leg_positions"][0],
+                     "closed": [m.as_dict() for m in closed], "open": [m.as_dict() for m in opened],
+                     "eq_2_26": [m.as_dict() for m in eq226], "leg_stiffness": info226["leg_stiffness"][0]})
+    return {"operating_points": rows, "seed": {k: list(v) for k, v in SEED_MODES.items()}}

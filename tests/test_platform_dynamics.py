@@ -233,3 +233,18 @@ def test_cli_modes_and_simulate_json(tmp_path):
     bad = subprocess.run(CLI + ["platform", "simulate", str(S500_PLATFORM), "-s", "step", "--set", "axis=pitchh"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "axis" in bad.stderr + bad.stdout
+
+
+def test_leg_loads_inverse_dynamics(model, p500):
+    from hydroservo.platform.dynamics import leg_loads
+
+    np.testing.assert_allclose(leg_loads(model, np.zeros(6)), K.static_leg_forces(p500, np.zeros(6)), rtol=1e-10)
+    # pure heave acceleration a: every leg carries m (g + a) / (6 n_z)   (closed form, symmetric layout)
+    a = 0.25 * p500.gravity
+    f = leg_loads(model, np.zeros(6), qdd=[0, 0, a, 0, 0, 0])
+    lv = K.leg_vectors(p500, np.zeros(6))
+    nz = lv[:, 2] / np.linalg.norm(lv, axis=1)
+    np.testing.assert_allclose(f, model.p[D.PP_MASS] * (p500.gravity + a) / (6 * nz), rtol=1e-10)
+    out = subprocess.run(CLI + ["platform", "loads", str(S500_PLATFORM), "--accel", "z=0.25 g_0", "--json"],
+                         capture_output=True, text=True, check=True)
+    np.testing.assert_allclose(json.loads(out.stdout)["leg_forces"], f, rtol=1e-9)

@@ -930,6 +930,55 @@ def platform_modes(
         out.print(f"figure: {plot}")
 
 
+@platform_app.command("loads")
+@handles_errors
+def platform_loads(
+    platform_file: Annotated[Path, typer.Argument(metavar="PLATFORM", help="platform file (TOML)")],
+    pose: Annotated[Optional[list[str]], typer.Option("--pose", help="axis=quantity, e.g. --pose z='27 in' (default neutral)")] = None,
+    accel: Annotated[Optional[list[str]], typer.Option("--accel", help="pose acceleration, axis=quantity, e.g. --accel z='0.25 g_0' (standard gravity) --accel pitch='2 rad/s**2'")] = None,
+    rate: Annotated[Optional[list[str]], typer.Option("--rate", help="pose rate, axis=quantity, e.g. --rate yaw='10 deg/s'")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="machine-readable SI output")] = False,
+):
+    """Leg loads of a manoeuvre by inverse dynamics of the rigid payload (seed 000 §2.2, §2.3.4)."""
+    import numpy as np
+
+    from hydroservo import units as u
+    from hydroservo.platform import kinematics as K
+    from hydroservo.platform.dynamics import PlatformModel, leg_loads
+    from hydroservo.platform.dynamics_layout import PP_MASS
+    from hydroservo.platform.geometry import load_platform
+    from hydroservo.platform.scenarios import axis_index
+
+    p = load_platform(platform_file)
+    q = K.parse_pose(_parse_sets(pose))
+
+    def vec(items, lin, ang, name):
+        v = np.zeros(6)
+        for k, val in _parse_sets(items).items():
+            i = axis_index(k)
+            v[i] = u.parse(val, lin if i < 3 else ang, f"--{name} {k}")
+        return v
+
+    qd = vec(rate, "m/s", "rad/s", "rate")
+    qdd = vec(accel, "m/s**2", "rad/s**2", "accel")
+    model = PlatformModel.from_platform(p)
+    f = leg_loads(model, q, qd, qdd)
+    res = {"pose": q.tolist(), "pose_rate": qd.tolist(), "pose_acceleration": qdd.tolist(), "leg_forces": f.tolist(),
+           "leg_lengths": K.inverse(p, q).tolist(), "max_leg_force": float(np.max(f)), "min_leg_force": float(np.min(f)),
+           "moving_mass": float(model.p[PP_MASS])}
+    if as_json:
+        _print_json(res)
+        return
+    t = Table(title=f"{escape(p.title)}: leg loads (+ = compression of the jack)", title_justify="left")
+    for col in ("leg", "length", "load"):
+        t.add_column(col, justify="right")
+    for i in range(6):
+        t.add_row(str(i + 1), u.format_quantity(res["leg_lengths"][i], "m"), u.format_quantity(float(f[i]), "N"))
+    out.print(t)
+    out.print(f"largest load {u.format_quantity(res['max_leg_force'], 'N')} (seed 000 §2.2: 6,400 lbf, all jacks extended, "
+              "1.25 g pitch-up; §2.3.4: 3,720 lbf per jack at neutral)")
+
+
 @platform_app.command("simulate")
 @handles_errors
 def platform_simulate(

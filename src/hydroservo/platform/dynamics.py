@@ -441,3 +441,25 @@ def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.
     if not np.all(np.isfinite(res.y[:n])):
         raise PlatformSimulationError("the solver returned non-finite values without reporting a failure", out)
     return out
+
+
+def leg_loads(model: PlatformModel, q, qd=None, qdd=None) -> np.ndarray:
+    """Inverse dynamics: the six leg forces (N, + pushing the platform away from the base) that
+    give the rigid body pose ``q`` the rates ``qd`` and accelerations ``qdd`` (pose coordinates:
+    m, rad and their derivatives) under gravity -- the actuator loads of a manoeuvre (seed 000
+    §2.2: 6,400 lb maximum rod load, all jacks extended, 1.25 g pitch-up; §2.3.4: 3,720 lb per
+    jack at neutral).  Same Newton-Euler equations as the simulation (dynamics_model), which
+    are linear in the leg forces: qdd = qdd(F = 0) + C F, so F = C^-1 (qdd - qdd(F = 0))."""
+    q = np.ascontiguousarray(q, dtype=float)
+    qd = np.zeros(6) if qd is None else np.ascontiguousarray(qd, dtype=float)
+    qdd = np.zeros(6) if qdd is None else np.asarray(qdd, dtype=float)
+    p = model.p.copy()
+    ws = DM.workspace(p, DM.WS_MAIN)
+    DM.leg_geometry(q, qd, p, ws)
+    free = np.empty(6)
+    C = np.empty((6, 6))
+    DM.body_acceleration(q, qd, np.zeros(6), p, ws, free, C, True)
+    try:
+        return np.linalg.solve(C, qdd - free)
+    except np.linalg.LinAlgError:
+        raise InputError("pose", q.tolist(), "is a singular configuration: the legs cannot carry every load there") from None

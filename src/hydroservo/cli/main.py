@@ -203,19 +203,24 @@ def simulate(
 @app.command()
 @handles_errors
 def bench(
-    quick: Annotated[bool, typer.Option("--quick", help="fewer repeats, no start-up measurement")] = False,
-    case: Annotated[Optional[list[str]], typer.Option("--case", help="run only these cases (repeatable)")] = None,
+    quick: Annotated[bool, typer.Option("--quick", help="shorter cases, fewer repeats and batch variants, no start-up measurement")] = False,
+    case: Annotated[Optional[list[str]], typer.Option("--case", help="run only these cases (repeatable); 'batch' runs the batch throughput")] = None,
+    batch_size: Annotated[Optional[int], typer.Option("--batch-size", help="variants in --case batch (default 1000, --quick 20)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
 ):
     """Benchmark the compiled simulator against scipy LSODA on the same model."""
-    from hydroservo.bench import CASES, run_all
+    from hydroservo.bench import case_names, run_all
 
-    known = {c.name for c in CASES} | {"study-throughput"}
+    known = set(case_names()) | {"study-throughput"}
     for c in case or []:
         if c not in known:
             from hydroservo.errors import InputError
 
             raise InputError("--case", c, f"is not a benchmark case ({', '.join(sorted(known))})")
+    if batch_size is not None and batch_size < 1:
+        from hydroservo.errors import InputError
+
+        raise InputError("--batch-size", batch_size, "must be at least 1")
     if case and "study-throughput" in case:  # the design-studies throughput (Dask workers), reported on its own
         from hydroservo.studies.bench import study_throughput
 
@@ -232,26 +237,40 @@ def bench(
     from rich.progress import Progress
 
     with Progress(console=err, transient=True) as prog:
-        task = prog.add_task("benchmark", total=len(case or known))
+        task = prog.add_task("benchmark", total=len(case or [n for n in case_names() if n != "batch"]))
 
         def step(name):
             prog.update(task, description=f"benchmark {name}", advance=0)
 
-        res = run_all(quick=quick, names=case, progress=lambda n: (step(n), prog.advance(task)))
+        res = run_all(quick=quick, names=case, progress=lambda n: (step(n), prog.advance(task)), batch_size=batch_size)
     if as_json:
         _print_json(res)
         return
+    nan = float("nan")
     t = Table(title="hydroservo bench (same process, same right-hand side)", title_justify="left")
-    for col in ("case", "realtime x", "steps", "max error [m]", "LSODA realtime x", "speed-up vs LSODA",
-                "at equal accuracy", "targets"):
+    for col in ("case", "realtime x", "steps", "rejected", "rhs", "jac", "LU", "us/step", "max error [m]",
+                "ref. change [m]", "LSODA steps", "LSODA wall [s]", "speed-up vs LSODA", "at equal accuracy", "targets"):
         t.add_column(col, justify="right" if col != "case" else "left")
+    batches = []
     for r in res["cases"]:
+        if "simulations_per_second" in r:
+            batches.append(r)
+            continue
         met = r.get("targets_met", {})
         tg = ", ".join(f"{k} {r['targets'][k]}: {'ok' if v else 'MISSED'}" for k, v in met.items())
-        t.add_row(r["name"], f"{r['realtime_factor']:.0f}", str(r["steps"]), f"{r.get('max_error', float('nan')):.2e}",
-                  f"{r.get('lsoda_realtime_factor', float('nan')):.1f}", f"{r.get('speedup_vs_lsoda', float('nan')):.0f}",
-                  f"{r.get('speedup_vs_lsoda_equal_accuracy', float('nan')):.0f}", tg)
-    out.print(t)
+        t.add_row(r["name"], f"{r.get('realtime_factor', nan):.0f}", str(r.get("steps", "")), str(r.get("rejected", "")),
+                  str(r.get("rhs_evaluations", "")), str(r.get("jacobian_evaluations", "")),
+                  str(r.get("lu_factorisations", "")), f"{r.get('us_per_step', nan):.2f}",
+                  f"{r.get('max_error', nan):.2e}", f"{r.get('reference_change', nan):.1e}",
+                  str(r.get("lsoda_steps", "")), f"{r.get('lsoda_wall_time', nan):.3f}",
+                  f"{r.get('speedup_vs_lsoda', nan):.1f}", f"{r.get('speedup_vs_lsoda_equal_accuracy', nan):.0f}", tg)
+    if t.row_count:
+        out.print(t)
+    for b in batches:
+        out.print(f"batch: {b['variants']} variants of {b['base_case']} ({', '.join(f'{k} {v}' for k, v in b['varied'].items())}), "
+                  f"{b['succeeded']} succeeded: {b['simulations_per_second']:.1f} simulations/s (integration), "
+                  f"{b['end_to_end_per_second']:.1f}/s with preparation; {b['realtime_factor']:.0f}x real time; "
+                  f"steps {b['steps_min']}-{b['steps_max']}")
     if "second_run_startup_s" in res:
         out.print(f"second CLI run (compiled code from the cache): {res['second_run_startup_s']:.2f} s "
                   f"({'ok' if res['startup_target_met'] else 'MISSED'}: target < 2 s)")

@@ -227,6 +227,32 @@ def test_linear_matches_matrix_exponential(method, analytic_jac):
     assert r.n_jac == r.n_steps  # one Jacobian per accepted step (reused after rejections)
 
 
+@pytest.mark.parametrize("rtol", [1e-5, 1e-8])
+def test_predictive_controller_is_as_accurate(rtol, vdp_reference):
+    """controller="predictive" (Gustafsson's step-size rule, as in RODAS) meets the same
+    accuracy as the default PI controller: the stiff linear system against its matrix
+    exponential, and Van der Pol (mu = 1000) against Radau at rtol 1e-10."""
+    A = stiff_matrix()
+    y0 = np.linspace(1.0, 2.0, 6)
+    te = np.linspace(0.0, 2.0, 41)
+    exact = np.array([expm(A * t) @ y0 for t in te])
+    errs = {}
+    for ctl in ("pi", "predictive"):
+        r = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=rtol, atol=rtol * 1e-3,
+                  autonomous=True, controller=ctl)
+        assert r.status == OK
+        errs[ctl] = np.max(np.abs(r.y - exact)) / np.max(np.abs(exact))
+    assert errs["predictive"] < 100 * rtol
+    assert errs["predictive"] < 10 * errs["pi"]
+    tv, yv = vdp_reference
+    r = solve(vdp_rhs, None, 0.0, 2000.0, [2.0, 0.0], [1000.0], tv, rtol=rtol, atol=rtol, autonomous=True,
+              controller="predictive")
+    assert r.status == OK
+    assert np.max(np.abs(r.y[:, 0] - yv[:, 0])) < 1e3 * rtol
+    with pytest.raises(InputError):
+        solve(vdp_rhs, None, 0.0, 1.0, [2.0, 0.0], [1000.0], controller="nope")
+
+
 def test_sparse_finite_difference_jacobian_groups_columns():
     A = stiff_matrix()
     S = np.zeros((6, 6), bool)

@@ -81,6 +81,7 @@ __all__ = [
 ]
 
 _TAB_CACHE: dict[str, tuple] = {}
+_CONTROLLERS = {"pi": 0, "predictive": 1}
 
 
 def tableau_arrays(method: str = "rodas5p") -> tuple:
@@ -273,6 +274,7 @@ def solve(
     method: str = "rodas5p",
     copy_p: bool = True,
     state_names: Sequence[str] | None = None,
+    controller: str = "pi",
 ) -> SolveResult:
     """Integrate ``y' = rhs(t, y, p)`` from ``t0`` to ``t1`` (``t1 > t0``).
 
@@ -424,6 +426,8 @@ def solve(
         if pattern.shape != (n, n):
             raise InputError("jac_sparsity", pattern.shape, f"must be {n} x {n}")
 
+    if controller not in _CONTROLLERS:
+        raise InputError("controller", controller, f"must be one of {sorted(_CONTROLLERS)}")
     A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays(method)
     start = time.perf_counter()
     (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = integrate(
@@ -461,6 +465,7 @@ def solve(
         gamma,
         order,
         error_order,
+        _CONTROLLERS[controller],
     )
     wall = time.perf_counter() - start
     return SolveResult(

@@ -455,6 +455,7 @@ _SIGNATURE = _RETURN(
     types.float64,  # gamma
     types.int64,  # order
     types.int64,  # error_order
+    types.int64,  # controller: 0 PI (Gustafsson/Soederlind), 1 predictive (Gustafsson 1994, as in RODAS)
 )
 
 
@@ -494,6 +495,7 @@ def integrate(
     gamma,
     order,
     error_order,
+    controller,
 ):
     """Integrate y' = rhs(t, y, p) from t0 to t1 (t1 > t0); see solver.solve for the contract."""
     n = y0.size
@@ -560,6 +562,10 @@ def integrate(
     errold = 1.0
     h = 0.0
     hs = 0.0
+    hacc = 0.0
+    erracc = 1.0
+    n_acc_seg = 0
+    inv_k = 1.0 / k_ctrl
     t_seg_start = t0
     n_attempts = 0
 
@@ -588,6 +594,7 @@ def integrate(
                 stats[ST_RHS] += 1
             first_segment = False
             errold = 1.0
+            n_acc_seg = 0
             reject_prev = False
             need_jac = True
             t_seg_start = t
@@ -797,13 +804,29 @@ def integrate(
         for k in range(n):
             y[k] = ynew[k]
 
-        # PI step-size controller (Gustafsson / Soederlind; Hairer & Wanner II, IV.8)
-        if err == 0.0:
-            fac = _FACMAX
+        if controller == 1:
+            # predictive controller (Gustafsson 1994; Hairer & Wanner II, IV.8, eq. 8.21;
+            # the step-size rule of RODAS): h_new = h / max(fac, fac_gus)
+            fac = err**inv_k / _SAFE
+            fac = min(1.0 / _FACMIN, max(1.0 / _FACMAX, fac))
+            if n_acc_seg > 0:
+                facgus = (hacc / hs) * (err * err / erracc) ** inv_k / _SAFE
+                facgus = min(1.0 / _FACMIN, max(1.0 / _FACMAX, facgus))
+                fac = max(fac, facgus)
+            h = hs / fac
+            if reject_prev and h > hs:
+                h = hs
+            hacc = hs
+            erracc = max(1e-2, err)
+            n_acc_seg += 1
         else:
-            fac = _SAFE * err ** (-beta1) * errold**beta2
-        fac = min(1.0 if reject_prev else _FACMAX, max(_FACMIN, fac))
-        h = hs * fac
+            # PI step-size controller (Gustafsson / Soederlind; Hairer & Wanner II, IV.8)
+            if err == 0.0:
+                fac = _FACMAX
+            else:
+                fac = _SAFE * err ** (-beta1) * errold**beta2
+            fac = min(1.0 if reject_prev else _FACMAX, max(_FACMIN, fac))
+            h = hs * fac
         errold = max(err, 1e-4)
         reject_prev = False
 

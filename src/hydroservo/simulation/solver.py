@@ -328,6 +328,11 @@ def solve(
         handler's changes land in the caller's array.
     state_names
         Optional names of the states, used in ``result.message``.
+    controller
+        Step-size rule after an accepted step: ``"pi"`` (default; PI controller,
+        Gustafsson / Soederlind) or ``"predictive"`` (Gustafsson's predictive
+        rule, Hairer & Wanner II, IV.8, eq. 8.21, as in RODAS; about 16 % fewer
+        rhs calls on the servo benchmarks, docs/performance.md).
 
     Each call has a fixed cost of roughly 0.2-0.3 ms (argument checks and
     numba's unboxing of the function arguments) on top of the integration.

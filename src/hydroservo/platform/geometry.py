@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from hydroservo.cueing.config import CueingConfig
 from hydroservo.design import load_design
 from hydroservo.design.loader import format_errors
 from hydroservo.design.quantity import q, q_list
@@ -194,6 +195,7 @@ class PlatformFile(_Section):
     payload: Payload
     pilot: Pilot | None = None
     accelerometers: list[Accelerometer] = Field(default_factory=list)
+    cueing: CueingConfig | None = None
 
 
 @dataclass

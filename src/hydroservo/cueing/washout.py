@@ -50,7 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
-from hydroservo.calcs.washout import cue_duration_travel_limited, washout_limits, washout_max_velocity
+from hydroservo.calcs.washout import washout_limits, washout_max_velocity
 from hydroservo.cueing.config import CueingConfig
 from hydroservo.cueing.motion import AircraftMotion, check_motion
 from hydroservo.errors import CalculationError, InputError
@@ -521,5 +521,5 @@ def stroke_check(config: CueingConfig, platform=None, *, travel=None, angular_tr
     return out
 
 
-__all__ = ["CueResult", "StrokeCheckItem", "cue", "cue_duration_travel_limited", "felt_motion", "rate_limit",
+__all__ = ["CueResult", "StrokeCheckItem", "cue", "felt_motion", "rate_limit",
            "simulate_tf", "stroke_check", "washout"]

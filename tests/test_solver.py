@@ -548,3 +548,30 @@ def test_second_process_loads_everything_from_cache(tmp_path):
     kernel_misses, model_misses, seconds = runs[1]
     assert int(kernel_misses) == 0 and int(model_misses) == 0
     assert float(seconds) < 5.0  # generous for CI; ~1 s on the development machine
+
+
+def test_arrow_structured_factorisation_matches_dense_and_expm():
+    """A bordered block-diagonal linear system (border 4, three blocks of 3): the Schur-complement
+    factorisation gives the dense result to rounding, and both the matrix exponential."""
+    rng = np.random.default_rng(42)
+    nb_, bs, nblk = 4, 3, 3
+    n = nb_ + bs * nblk
+    A = rng.normal(size=(n, n))
+    for k in range(nblk):
+        for kk in range(nblk):
+            if k != kk:
+                A[nb_ + k * bs:nb_ + (k + 1) * bs, nb_ + kk * bs:nb_ + (kk + 1) * bs] = 0.0
+    A -= (np.max(np.real(np.linalg.eigvals(A))) + 1.0) * np.eye(n)   # stable
+    A[nb_:, nb_:] -= 50.0 * np.eye(n - nb_)                         # and stiff in the blocks
+    y0 = rng.normal(size=n)
+    te = np.linspace(0.0, 2.0, 11)
+    dense = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-10, atol=1e-12, autonomous=True)
+    arrow = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-10, atol=1e-12, autonomous=True,
+                  arrow=(nb_, bs))
+    assert arrow.success and dense.success
+    assert arrow.n_steps == dense.n_steps
+    np.testing.assert_allclose(arrow.y, dense.y, rtol=1e-9, atol=1e-12)
+    exact = np.array([expm(A * t) @ y0 for t in te])
+    np.testing.assert_allclose(arrow.y, exact, rtol=1e-7, atol=1e-9)
+    with pytest.raises(InputError):
+        solve(linear_rhs, linear_jac, 0.0, 1.0, y0, A.ravel(), arrow=(4, 4))

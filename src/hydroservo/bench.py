@@ -136,7 +136,10 @@ CASES: list = [
 ]
 
 #: cases provided by other modules, imported only when they run: name -> "module:function"
-LAZY_CASES: dict[str, str] = {}
+LAZY_CASES: dict[str, str] = {
+    "platform-heave-sine": "hydroservo.platform.bench:heave_sine_case",
+    "platform-turbulence": "hydroservo.platform.bench:turbulence_case",
+}
 
 
 def register_case(case) -> None:

@@ -73,6 +73,18 @@ def rigid_body(platform: Platform) -> tuple[float, np.ndarray, np.ndarray, list[
     return m, cg, inertia, notes
 
 
+def body_mass_matrix(mass: float, cg: np.ndarray, inertia: np.ndarray) -> np.ndarray:
+    """The platform-frame mass matrix of the Newton-Euler equations about the platform origin,
+    [[m I, -m [c]x], [m [c]x, I_c - m [c]x^2]] (dynamics_model), constant for a rigid body."""
+    X = np.array([[0.0, -cg[2], cg[1]], [cg[2], 0.0, -cg[0]], [-cg[1], cg[0], 0.0]])
+    M = np.zeros((6, 6))
+    M[:3, :3] = mass * np.eye(3)
+    M[:3, 3:] = -mass * X
+    M[3:, :3] = mass * X
+    M[3:, 3:] = inertia - mass * X @ X
+    return M
+
+
 @dataclass
 class PlatformModel:
     """A platform file made ready for the coupled simulation."""
@@ -139,6 +151,7 @@ class PlatformModel:
         p[D.PP_MASS] = mass
         p[D.PP_CG:D.PP_CG + 3] = cg
         p[D.PP_INERTIA:D.PP_INERTIA + 9] = inertia.ravel()
+        p[D.PP_MINV_BODY:D.PP_MINV_BODY + 36] = np.linalg.inv(body_mass_matrix(mass, cg, inertia)).ravel()
         p[D.PP_GRAVITY] = platform.gravity
         p[D.PP_LMIN:D.PP_LMIN + 6] = l0
         p[D.PP_NH] = len(hyd)
@@ -180,6 +193,7 @@ class PlatformModel:
     def _waveform(self, kind: int, q0, amp, t0: float = 0.0, f0: float = 0.0, f1: float = 0.0,
                   duration: float = 1.0, fade: float = 0.0) -> None:
         p = self.p
+        p[D.PP_CMD_CACHED] = 0.0
         p[D.PP_CMD_KIND] = kind
         p[D.PP_CMD_Q0:D.PP_CMD_Q0 + 6] = np.asarray(q0, float)
         p[D.PP_CMD_AMP:D.PP_CMD_AMP + 6] = np.asarray(amp, float)
@@ -214,6 +228,7 @@ class PlatformModel:
         self.p[off:off + n * D.TABLE_COLS] = tab.ravel()
         self.p[D.PP_N_TABLE] = n
         self.p[D.PP_CMD_KIND] = D.PCMD_TABLE
+        self.p[D.PP_CMD_CACHED] = 0.0
 
     def commanded_pose(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         qc, qd, qdd = np.empty(6), np.empty(6), np.empty(6)
@@ -413,18 +428,25 @@ class PlatformResult:
 
 
 def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *, rtol: float = 1e-6,
-                 tstops=None, scenario: str = "", max_steps: int = 2_000_000, events: bool = True) -> PlatformResult:
+                 tstops=None, scenario: str = "", max_steps: int = 2_000_000, events: bool = True,
+                 structured: bool = True, lap_events: bool = False) -> PlatformResult:
     """Integrate the coupled platform from ``y0`` at t = 0 to ``t_end``; raise
-    PlatformSimulationError (with the partial result) on failure."""
+    PlatformSimulationError (with the partial result) on failure.
+
+    ``events``: restart at each leg's cushion entries, end-stop contacts and spool travel limits
+    (and, with ``lap_events``, at the valve lap edges too).
+    ``structured``: factor the solver's iteration matrix through the Jacobian's bordered
+    block-diagonal structure (the legs' hydraulic states couple only to their own leg and to
+    the rigid body): the same result, several times cheaper per step than a dense inverse."""
     p = model.p.copy()
-    p[D.PP_EVENTS_ON] = 1.0 if events else 0.0
+    p[D.PP_EVENTS_ON] = (2.0 if lap_events else 1.0) if events else 0.0
     autonomous = int(p[D.PP_CMD_KIND]) in (D.PCMD_CONST, D.PCMD_STEP)
     n_ev = D.EVENTS_PER_LEG * D.N_LEGS if events else 0
     t0 = time.perf_counter()
     res = solve(DM.rhs, DM.jac, 0.0, t_end, np.asarray(y0, float), p, t_eval=t_eval, rtol=rtol,
                 atol=model.tolerances(rtol), tstops=tstops, events=DM.events if events else None, n_events=n_ev,
                 handler=continue_at_event, max_steps=max_steps, state_names=model.state_names(),
-                autonomous=autonomous)
+                autonomous=autonomous, arrow=(D.N_BODY, model.nh) if structured else None)
     wall = time.perf_counter() - t0
     n = res.n_valid
     aux = np.full((len(res.t), D.N_AUX), np.nan)

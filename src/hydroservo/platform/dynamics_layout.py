@@ -35,6 +35,7 @@ MAX_HYD = 9
 _HEADER = (
     ("base", 18), ("top", 18), ("neutral_height", 1),
     ("mass", 1), ("cg", 3), ("inertia", 9), ("gravity", 1),   # rigid body incl. the rods (about cg, platform axes)
+    ("minv_body", 36),     # inverse of the (constant) body-frame mass matrix of the Newton-Euler equations
     ("lmin", N_LEGS),
     ("nh", 1), ("hyd", MAX_HYD),
     # pose command: q_c(t) = q0 + amp * s(t) with the channel's waveform s (unit amplitude) per axis
@@ -42,8 +43,9 @@ _HEADER = (
     ("cmd_duration", 1), ("cmd_fade", 1),
     ("n_table", 1), ("table_off", 1),     # table rows: t, q(6), dq(6), ddq(6) -> 19 columns, row-major
     ("events_on", 1),
+    ("cmd_cached", 1),     # 1: the legs' commands of a constant pose command are already in their blocks
     # scratch
-    ("force", N_LEGS), ("scratch", 2048),
+    ("force", N_LEGS), ("scratch", 2400),
 )
 
 PP: dict[str, int] = {}
@@ -54,7 +56,7 @@ for _name, _len in _HEADER:
     _off += _len
 PP_CHAN0 = _off
 #: scratch workspaces (views carved by dynamics_model.workspace): one per simultaneous use
-WS_SIZE = 400
+WS_SIZE = 450
 N_WS = 5
 HEADER_SIZE = _off
 CHAN_SIZE = CL.N_PARAMS
@@ -81,6 +83,8 @@ PP_CMD_FADE: int
 PP_N_TABLE: int
 PP_TABLE_OFF: int
 PP_EVENTS_ON: int
+PP_MINV_BODY: int
+PP_CMD_CACHED: int
 PP_FORCE: int
 PP_SCRATCH: int
 

@@ -83,9 +83,9 @@ def euler_rates(q, qd, E, w, alpha_rates):
 # --- workspaces -------------------------------------------------------------------------
 # Small arrays live in the scratch part of p (views, no allocation inside the solver's loop).
 _R, _r, _n, _L, _LD, _E, _W, _AR = 0, 9, 27, 45, 51, 57, 66, 69          # geometry
-_M, _A, _RC, _IW, _X, _B, _BB, _COL, _ZERO = 72, 108, 144, 147, 156, 165, 171, 177, 183  # body
+_B, _BB, _COL, _ZERO = 165, 171, 177, 183  # body
 _QC, _QDC, _QDDC, _LC, _LDC, _LDDC, _AL = 186, 192, 198, 204, 210, 216, 222  # command
-_G, _DV, _F, _FX, _FV, _QDD, _C, _QQ, _QV, _QDD2, _YY = 225, 261, 297, 303, 309, 315, 321, 357, 363, 369, 375  # jac
+_G, _DV, _F, _FX, _FV, _QDD, _C, _QQ, _QV, _QDD2, _JB = 225, 261, 297, 303, 309, 315, 321, 357, 363, 369, 375  # jac
 WS_MAIN, WS_CMD, WS_FD, WS_JAC = 0, 1, 2, 3
 
 
@@ -165,7 +165,7 @@ def leg_accelerations(q, qd, qdd, p, ws):
 @_jit
 def pose_command(t, p, qc, qdc, qddc):
     """The pose command at t: q0 + amp * s(t) with the channel model's waveform, or the
-    table (rows t, q, dq, ddq; linear interpolation of each column)."""
+    table (rows t, q, dq, ddq: cubic Hermite in q and dq, linear in ddq)."""
     kind = int(p[D.PP_CMD_KIND])
     if kind == D.PCMD_TABLE:
         n = int(p[D.PP_N_TABLE])
@@ -183,9 +183,18 @@ def pose_command(t, p, qc, qdc, qddc):
             f = 0.0
         if f > 1.0:
             f = 1.0
+        # pose: cubic Hermite through the tabulated pose and rate, so that pose and rate are
+        # continuous and consistent (C1; no kink at every row for the velocity feed-forward);
+        # acceleration: linear in the tabulated acceleration
+        f2 = f * f
+        f3 = f2 * f
+        h00, h10, h01, h11 = 2 * f3 - 3 * f2 + 1.0, f3 - 2 * f2 + f, -2 * f3 + 3 * f2, f3 - f2
+        d00, d10, d01, d11 = (6 * f2 - 6 * f) / span, 3 * f2 - 4 * f + 1.0, (-6 * f2 + 6 * f) / span, 3 * f2 - 2 * f
         for k in range(6):
-            qc[k] = tab[j, 1 + k] + f * (tab[j + 1, 1 + k] - tab[j, 1 + k])
-            qdc[k] = tab[j, 7 + k] + f * (tab[j + 1, 7 + k] - tab[j, 7 + k])
+            p0, p1 = tab[j, 1 + k], tab[j + 1, 1 + k]
+            v0, v1 = tab[j, 7 + k], tab[j + 1, 7 + k]
+            qc[k] = h00 * p0 + h10 * span * v0 + h01 * p1 + h11 * span * v1
+            qdc[k] = d00 * p0 + d10 * v0 + d01 * p1 + d11 * v1
             qddc[k] = tab[j, 13 + k] + f * (tab[j + 1, 13 + k] - tab[j, 13 + k])
         return
     s, ds, dds = CM.waveform(t, kind, 0.0, 1.0, p[D.PP_CMD_T0], p[D.PP_CMD_F0], p[D.PP_CMD_F1],
@@ -198,85 +207,25 @@ def pose_command(t, p, qc, qdc, qddc):
 
 
 @_jit
-def solve6(A, b):
-    """Solve the 6x6 system A x = b in place (b <- x) by Gaussian elimination with partial
-    pivoting (A is overwritten)."""
-    nn = 6
-    for c in range(nn):
-        piv = c
-        big = abs(A[c, c])
-        for r_ in range(c + 1, nn):
-            if abs(A[r_, c]) > big:
-                big = abs(A[r_, c])
-                piv = r_
-        if piv != c:
-            for k in range(nn):
-                A[c, k], A[piv, k] = A[piv, k], A[c, k]
-            b[c], b[piv] = b[piv], b[c]
-        inv = 1.0 / A[c, c]
-        for r_ in range(c + 1, nn):
-            f = A[r_, c] * inv
-            if f != 0.0:
-                for k in range(c, nn):
-                    A[r_, k] -= f * A[c, k]
-                b[r_] -= f * b[c]
-    for c in range(nn - 1, -1, -1):
-        s = b[c]
-        for k in range(c + 1, nn):
-            s -= A[c, k] * b[k]
-        b[c] = s / A[c, c]
-
-
-@_jit
-def mass_matrix(p, ws):
-    """The 6x6 matrix of the Newton-Euler equations above (origin acceleration, alpha) into
-    ws[_M], with r_c and I_w, for the rotation already in ws[_R]."""
-    R = ws[_R:_R + 9].reshape((3, 3))
-    M = ws[_M:_M + 36].reshape((6, 6))
-    rc = ws[_RC:_RC + 3]
-    Iw = ws[_IW:_IW + 9].reshape((3, 3))
-    X = ws[_X:_X + 9].reshape((3, 3))
-    m = p[D.PP_MASS]
-    c = p[D.PP_CG:D.PP_CG + 3]
-    Ib = p[D.PP_INERTIA:D.PP_INERTIA + 9].reshape((3, 3))
-    for k in range(3):
-        rc[k] = R[k, 0] * c[0] + R[k, 1] * c[1] + R[k, 2] * c[2]
-    for i in range(3):  # I_w = R Ib R^T
-        for j in range(3):
-            s = 0.0
-            for k in range(3):
-                for l in range(3):
-                    s += R[i, k] * Ib[k, l] * R[j, l]
-            Iw[i, j] = s
-    X[0, 0], X[0, 1], X[0, 2] = 0.0, -rc[2], rc[1]   # [rc]x
-    X[1, 0], X[1, 1], X[1, 2] = rc[2], 0.0, -rc[0]
-    X[2, 0], X[2, 1], X[2, 2] = -rc[1], rc[0], 0.0
-    for i in range(3):
-        for j in range(3):
-            M[i, j] = m if i == j else 0.0
-            M[i, 3 + j] = -m * X[i, j]
-            M[3 + i, j] = m * X[i, j]
-            xx = 0.0
-            for k in range(3):
-                xx += X[i, k] * X[k, j]
-            M[3 + i, 3 + j] = Iw[i, j] - m * xx
-
-
-@_jit
 def body_acceleration(q, qd, F, p, ws, qdd, c_out, want_c):
     """Pose accelerations qdd from the leg forces F (Newton-Euler above), with the leg
-    geometry of (q, qd) already in ws.  If want_c, also c_out[:, i] = d qdd / d F_i."""
+    geometry of (q, qd) already in ws.  If want_c, also c_out[:, i] = d qdd / d F_i.
+
+    Solved in the platform frame, where the mass matrix
+    [[m I, -m [c]x], [m [c]x, I_c - m [c]x^2]] is constant (its inverse is precomputed,
+    p[minv_body]); forces, moments and rates are rotated in and the accelerations out."""
+    R = ws[_R:_R + 9].reshape((3, 3))
     r = ws[_r:_r + 18].reshape((6, 3))
     n = ws[_n:_n + 18].reshape((6, 3))
     E = ws[_E:_E + 9].reshape((3, 3))
     w = ws[_W:_W + 3]
     ar = ws[_AR:_AR + 3]
-    mass_matrix(p, ws)
-    M = ws[_M:_M + 36].reshape((6, 6))
-    A = ws[_A:_A + 36].reshape((6, 6))
-    rc = ws[_RC:_RC + 3]
-    Iw = ws[_IW:_IW + 9].reshape((3, 3))
-    b = ws[_B:_B + 6]
+    b = ws[_B:_B + 6]       # wrench about the origin, base frame, then body frame
+    bb = ws[_BB:_BB + 6]
+    col = ws[_COL:_COL + 6]
+    Minv = p[D.PP_MINV_BODY:D.PP_MINV_BODY + 36].reshape((6, 6))
+    Ib = p[D.PP_INERTIA:D.PP_INERTIA + 9].reshape((3, 3))
+    c = p[D.PP_CG:D.PP_CG + 3]
     m = p[D.PP_MASS]
     g = p[D.PP_GRAVITY]
     for k in range(6):
@@ -289,42 +238,64 @@ def body_acceleration(q, qd, F, p, ws, qdd, c_out, want_c):
         b[3] += fi * (r[i, 1] * n[i, 2] - r[i, 2] * n[i, 1])
         b[4] += fi * (r[i, 2] * n[i, 0] - r[i, 0] * n[i, 2])
         b[5] += fi * (r[i, 0] * n[i, 1] - r[i, 1] * n[i, 0])
-    # gravity (0, 0, -g m) at the cg
-    b[2] -= m * g
-    b[3] += rc[1] * (-m * g)
-    b[4] -= rc[0] * (-m * g)
-    # velocity products: w x (w x rc), w x (Iw w)
-    wr0, wr1, wr2 = w[1] * rc[2] - w[2] * rc[1], w[2] * rc[0] - w[0] * rc[2], w[0] * rc[1] - w[1] * rc[0]
-    cc0 = w[1] * wr2 - w[2] * wr1
-    cc1 = w[2] * wr0 - w[0] * wr2
-    cc2 = w[0] * wr1 - w[1] * wr0
-    iw0 = Iw[0, 0] * w[0] + Iw[0, 1] * w[1] + Iw[0, 2] * w[2]
-    iw1 = Iw[1, 0] * w[0] + Iw[1, 1] * w[1] + Iw[1, 2] * w[2]
-    iw2 = Iw[2, 0] * w[0] + Iw[2, 1] * w[1] + Iw[2, 2] * w[2]
-    b[0] -= m * cc0
-    b[1] -= m * cc1
-    b[2] -= m * cc2
-    b[3] -= (w[1] * iw2 - w[2] * iw1) + m * (rc[1] * cc2 - rc[2] * cc1)
-    b[4] -= (w[2] * iw0 - w[0] * iw2) + m * (rc[2] * cc0 - rc[0] * cc2)
-    b[5] -= (w[0] * iw1 - w[1] * iw0) + m * (rc[0] * cc1 - rc[1] * cc0)
-    A[:, :] = M
-    solve6(A, b)
+    # into the platform frame: F_b = R^T F, M_b = R^T M; gravity m R^T (0, 0, -g) at c
+    for k in range(3):
+        bb[k] = R[0, k] * b[0] + R[1, k] * b[1] + R[2, k] * b[2]
+        bb[3 + k] = R[0, k] * b[3] + R[1, k] * b[4] + R[2, k] * b[5]
+    gb0, gb1, gb2 = -g * R[2, 0], -g * R[2, 1], -g * R[2, 2]
+    bb[0] += m * gb0
+    bb[1] += m * gb1
+    bb[2] += m * gb2
+    bb[3] += m * (c[1] * gb2 - c[2] * gb1)
+    bb[4] += m * (c[2] * gb0 - c[0] * gb2)
+    bb[5] += m * (c[0] * gb1 - c[1] * gb0)
+    # velocity products in the platform frame: w_b x (w_b x c), w_b x (I_c w_b)
+    wb0 = R[0, 0] * w[0] + R[1, 0] * w[1] + R[2, 0] * w[2]
+    wb1 = R[0, 1] * w[0] + R[1, 1] * w[1] + R[2, 1] * w[2]
+    wb2 = R[0, 2] * w[0] + R[1, 2] * w[1] + R[2, 2] * w[2]
+    wr0, wr1, wr2 = wb1 * c[2] - wb2 * c[1], wb2 * c[0] - wb0 * c[2], wb0 * c[1] - wb1 * c[0]
+    cc0 = wb1 * wr2 - wb2 * wr1
+    cc1 = wb2 * wr0 - wb0 * wr2
+    cc2 = wb0 * wr1 - wb1 * wr0
+    iw0 = Ib[0, 0] * wb0 + Ib[0, 1] * wb1 + Ib[0, 2] * wb2
+    iw1 = Ib[1, 0] * wb0 + Ib[1, 1] * wb1 + Ib[1, 2] * wb2
+    iw2 = Ib[2, 0] * wb0 + Ib[2, 1] * wb1 + Ib[2, 2] * wb2
+    bb[0] -= m * cc0
+    bb[1] -= m * cc1
+    bb[2] -= m * cc2
+    bb[3] -= (wb1 * iw2 - wb2 * iw1) + m * (c[1] * cc2 - c[2] * cc1)
+    bb[4] -= (wb2 * iw0 - wb0 * iw2) + m * (c[2] * cc0 - c[0] * cc2)
+    bb[5] -= (wb0 * iw1 - wb1 * iw0) + m * (c[0] * cc1 - c[1] * cc0)
+    _accel_out(Minv, R, bb, col, b)
     _euler_acc(E, b, ar, qdd)
     if want_c:
-        bb = ws[_BB:_BB + 6]
-        col = ws[_COL:_COL + 6]
         zero = ws[_ZERO:_ZERO + 3]
         zero[:] = 0.0
         for i in range(6):
-            bb[0], bb[1], bb[2] = n[i, 0], n[i, 1], n[i, 2]
-            bb[3] = r[i, 1] * n[i, 2] - r[i, 2] * n[i, 1]
-            bb[4] = r[i, 2] * n[i, 0] - r[i, 0] * n[i, 2]
-            bb[5] = r[i, 0] * n[i, 1] - r[i, 1] * n[i, 0]
-            A[:, :] = M
-            solve6(A, bb)
-            _euler_acc(E, bb, zero, col)
+            for k in range(3):
+                bb[k] = R[0, k] * n[i, 0] + R[1, k] * n[i, 1] + R[2, k] * n[i, 2]
+            m0 = r[i, 1] * n[i, 2] - r[i, 2] * n[i, 1]
+            m1 = r[i, 2] * n[i, 0] - r[i, 0] * n[i, 2]
+            m2 = r[i, 0] * n[i, 1] - r[i, 1] * n[i, 0]
+            for k in range(3):
+                bb[3 + k] = R[0, k] * m0 + R[1, k] * m1 + R[2, k] * m2
+            _accel_out(Minv, R, bb, col, b)
+            _euler_acc(E, b, zero, col)
             for k in range(6):
                 c_out[k, i] = col[k]
+
+
+@_jit
+def _accel_out(Minv, R, bb, tmp, out):
+    """out = [R a_b; R alpha_b] with [a_b; alpha_b] = Minv bb."""
+    for k in range(6):
+        acc = 0.0
+        for j in range(6):
+            acc += Minv[k, j] * bb[j]
+        tmp[k] = acc
+    for k in range(3):
+        out[k] = R[k, 0] * tmp[0] + R[k, 1] * tmp[1] + R[k, 2] * tmp[2]
+        out[3 + k] = R[k, 0] * tmp[3] + R[k, 1] * tmp[4] + R[k, 2] * tmp[5]
 
 
 @_jit
@@ -360,6 +331,8 @@ def _leg_state(i, y, p, ws, nh):
 def _leg_commands(t, p):
     """Write each leg's command (position from the stroke origin, rate, acceleration) into its
     channel block: the pose command through the inverse kinematics."""
+    if p[D.PP_CMD_CACHED] > 0.5:
+        return
     ws = workspace(p, WS_CMD)
     qc = ws[_QC:_QC + 6]
     qdc = ws[_QDC:_QDC + 6]
@@ -371,6 +344,8 @@ def _leg_commands(t, p):
         p[off + CL.P_CMD_OFFSET] = ws[_L + i] - p[D.PP_LMIN + i]
         p[off + CL.P_CMD_EXT_VEL] = ws[_LD + i]
         p[off + CL.P_CMD_EXT_ACC] = ws[_LDDC + i]
+    if int(p[D.PP_CMD_KIND]) == D.PCMD_CONST:
+        p[D.PP_CMD_CACHED] = 1.0  # a constant pose command: the legs' commands never change
 
 
 @_jit
@@ -433,17 +408,33 @@ def jac(t, y, p, J):
         c2 = r[i, 0] * n[i, 1] - r[i, 1] * n[i, 0]
         for j in range(3):
             G[i, 3 + j] = c0 * E[0, j] + c1 * E[1, j] + c2 * E[2, j]
-    # dv_i/dq: forward differences of the leg rates
+    # dv_i/dq (forward differences of the leg rates) and the rigid-body part with the forces
+    # held (forward differences of the body equations; the geometry of each perturbed pose is
+    # shared by both), then the force chain below
     dV = wj[_DV:_DV + 36].reshape((6, 6))
     qq = wj[_QQ:_QQ + 6]
     qv = wj[_QV:_QV + 6]
-    for j in range(6):
+    qdd2 = wj[_QDD2:_QDD2 + 6]
+    Jbody = wj[_JB:_JB + 72].reshape((6, 12))
+    for j in range(12):
         qq[:] = q
-        h = 1e-7 * max(1.0, abs(q[j]))
-        qq[j] += h
-        leg_geometry(qq, qd, p, wf)
-        for i in range(6):
-            dV[i, j] = (wf[_LD + i] - Ld[i]) / h
+        qv[:] = qd
+        if j < 6:
+            h = 1e-7 * max(1.0, abs(q[j]))
+            qq[j] += h
+            leg_geometry(qq, qv, p, wf)
+            for i in range(6):
+                dV[i, j] = (wf[_LD + i] - Ld[i]) / h
+        else:
+            # the leg geometry does not depend on the rates: only w and the rate products change
+            h = 1e-7 * max(1.0, abs(qd[j - 6]))
+            qv[j - 6] += h
+            if j == 6:
+                wf[:_W] = ws[:_W]
+            euler_rates(qq, qv, wf[_E:_E + 9].reshape((3, 3)), wf[_W:_W + 3], wf[_AR:_AR + 3])
+        body_acceleration(qq, qv, F, p, wf, qdd2, wj[_C:_C + 36].reshape((6, 6)), False)
+        for k in range(6):
+            Jbody[k, j] = qdd2[k]
     Fx = wj[_FX:_FX + 6]
     Fv = wj[_FV:_FV + 6]
     for i in range(6):
@@ -475,21 +466,10 @@ def jac(t, y, p, J):
             if fb != 0.0:
                 for k in range(6):
                     J[6 + k, base + b] = C[k, i] * fb
-    # rigid-body part with the forces held (forward differences) plus the force chain
-    qdd2 = wj[_QDD2:_QDD2 + 6]
     for j in range(12):
-        qq[:] = q
-        qv[:] = qd
-        if j < 6:
-            h = 1e-7 * max(1.0, abs(q[j]))
-            qq[j] += h
-        else:
-            h = 1e-7 * max(1.0, abs(qd[j - 6]))
-            qv[j - 6] += h
-        leg_geometry(qq, qv, p, wf)
-        body_acceleration(qq, qv, F, p, wf, qdd2, C, False)
+        h = 1e-7 * max(1.0, abs(q[j])) if j < 6 else 1e-7 * max(1.0, abs(qd[j - 6]))
         for k in range(6):
-            J[6 + k, j] = (qdd2[k] - qdd[k]) / h
+            J[6 + k, j] = (Jbody[k, j] - qdd[k]) / h
     for j in range(6):
         for i in range(6):
             dFq = Fx[i] * G[i, j] + Fv[i] * dV[i, j]
@@ -512,7 +492,13 @@ def events(t, y, p, g):
     leg_geometry(y[0:6], y[6:12], p, ws)
     for i in range(6):
         pc, yf = _leg_state(i, y, p, ws, nh)
-        CM._events_full(t, yf, pc, g[D.EVENTS_PER_LEG * i:D.EVENTS_PER_LEG * (i + 1)])
+        gi = g[D.EVENTS_PER_LEG * i:D.EVENTS_PER_LEG * (i + 1)]
+        CM._events_full(t, yf, pc, gi)
+        if p[D.PP_EVENTS_ON] < 1.5:
+            # lap edges off (0 = inactive): with six valves reversing together they would
+            # restart the solver many times per cycle; the error control handles these kinks
+            for k in range(6, D.EVENTS_PER_LEG):
+                gi[k] = 0.0
 
 
 @_jit

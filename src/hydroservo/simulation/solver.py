@@ -275,6 +275,7 @@ def solve(
     copy_p: bool = True,
     state_names: Sequence[str] | None = None,
     controller: str = "pi",
+    arrow: tuple[int, int] | None = None,
 ) -> SolveResult:
     """Integrate ``y' = rhs(t, y, p)`` from ``t0`` to ``t1`` (``t1 > t0``).
 
@@ -333,6 +334,14 @@ def solve(
         Gustafsson / Soederlind) or ``"predictive"`` (Gustafsson's predictive
         rule, Hairer & Wanner II, IV.8, eq. 8.21, as in RODAS; about 16 % fewer
         rhs calls on the servo benchmarks, docs/performance.md).
+    arrow
+        ``(border, block)``: the Jacobian is bordered block-diagonal -- the first
+        ``border`` states couple to all, the others form diagonal blocks of
+        ``block`` states coupled only to themselves and the border (the
+        platform: 12 rigid-body states and one block per actuator channel).
+        ``W`` is then factored through its Schur complement, O(border^2 n)
+        instead of O(n^3).  Entries outside the pattern are ignored, so give it
+        only for a model whose Jacobian has that structure.
 
     Each call has a fixed cost of roughly 0.2-0.3 ms (argument checks and
     numba's unboxing of the function arguments) on top of the integration.
@@ -433,6 +442,11 @@ def solve(
 
     if controller not in _CONTROLLERS:
         raise InputError("controller", controller, f"must be one of {sorted(_CONTROLLERS)}")
+    arrow_nb, arrow_bs = 0, 1
+    if arrow is not None:
+        arrow_nb, arrow_bs = int(arrow[0]), int(arrow[1])
+        if arrow_nb < 1 or arrow_bs < 1 or (n - arrow_nb) % arrow_bs or arrow_nb >= n:
+            raise InputError("arrow", arrow, f"must be (border, block) with border >= 1 and {n} - border a multiple of block")
     A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays(method)
     start = time.perf_counter()
     (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = integrate(
@@ -471,6 +485,8 @@ def solve(
         order,
         error_order,
         _CONTROLLERS[controller],
+        arrow_nb,
+        arrow_bs,
     )
     wall = time.perf_counter() - start
     return SolveResult(

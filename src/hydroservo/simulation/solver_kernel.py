@@ -277,7 +277,7 @@ def _initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, dist, ytmp, ftmp):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FM)
-def _ros_step(rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew):
+def _ros_step(rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, nb_, bs, zbuf):
     """One Rosenbrock step with W^-1 given. Writes y_1 to ynew. Returns rhs calls."""
     n = y.size
     s = c.size
@@ -302,7 +302,10 @@ def _ros_step(rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp
             for j in range(i):
                 acc += (C[i, j] * inv_h) * U[j, k]
             ftmp[k] = acc
-        _matvec_row(Winv, ftmp, U, i)
+        if nb_ > 0:
+            _solve_arrow(Winv, ftmp, U, i, nb_, bs, zbuf)
+        else:
+            _matvec_row(Winv, ftmp, U, i)
     for k in range(n):
         acc = y[k]
         for j in range(s):
@@ -337,6 +340,101 @@ def _factor(J, h, gamma, W, piv, row):
             W[i, j] = -J[i, j]
         W[i, i] += fac
     return gj_invert(W, piv, row)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=_FM)
+def _factor_arrow(J, h, gamma, W, piv, row, nb_, bs, tP, tQ):
+    """Factors of W = I/(h gamma) - J for a bordered block-diagonal ("arrow") J: the first
+    ``nb_`` states (the border) couple to everything, the rest form diagonal blocks of ``bs``
+    states that couple only to themselves and to the border (e.g. six actuator channels and
+    the rigid body they carry).  With W = [[A, B], [C, D]], D block-diagonal, the Schur
+    complement S = A - B D^-1 C gives  x1 = S^-1 (b1 - B D^-1 b2),  x2 = D^-1 b2 - D^-1 C x1.
+    Stored in W: S^-1 in the border block, Q = B D^-1 above, P = D^-1 C below, D^-1 on the
+    diagonal blocks (Golub & Van Loan, Matrix Computations, 4th ed., sec. 4.5 / 3.2.11).
+    Costs O(nb^2 n + n bs^2) instead of O(n^3).  False if singular."""
+    n = J.shape[0]
+    fac = 1.0 / (h * gamma)
+    for i in range(n):
+        for j in range(n):
+            W[i, j] = -J[i, j]
+        W[i, i] += fac
+    nblk = (n - nb_) // bs
+    tD = tP[bs:2 * bs, 0:bs]   # contiguous scratch rows below the P buffer (see integrate)
+    tC = tP[0:bs, 0:nb_]
+    for k in range(nblk):
+        o = nb_ + k * bs
+        # D_k^-1 on a contiguous copy
+        for i in range(bs):
+            for j in range(bs):
+                tD[i, j] = W[o + i, o + j]
+        if not gj_invert(tD, piv, row):
+            return False
+        # C_k and B_k copies
+        for i in range(bs):
+            for j in range(nb_):
+                tC[i, j] = W[o + i, j]
+        for i in range(nb_):
+            for j in range(bs):
+                tQ[i, j] = W[i, o + j]
+        # P_k = D_k^-1 C_k (into W below the border)
+        for i in range(bs):
+            for j in range(nb_):
+                acc = 0.0
+                for l in range(bs):
+                    acc += tD[i, l] * tC[l, j]
+                W[o + i, j] = acc
+        # S -= B_k P_k ;  Q_k = B_k D_k^-1 (into W right of the border); D_k^-1 on the diagonal
+        for i in range(nb_):
+            for j in range(nb_):
+                acc = 0.0
+                for l in range(bs):
+                    acc += tQ[i, l] * W[o + l, j]
+                W[i, j] -= acc
+            for j in range(bs):
+                acc = 0.0
+                for l in range(bs):
+                    acc += tQ[i, l] * tD[l, j]
+                W[i, o + j] = acc
+        for i in range(bs):
+            for j in range(bs):
+                W[o + i, o + j] = tD[i, j]
+    return gj_invert(W[0:nb_, 0:nb_], piv, row)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=_FM_DOT)
+def _solve_arrow(W, b, U, r, nb_, bs, z):
+    """U[r, :] = W^-1 b with the factors of _factor_arrow."""
+    n = W.shape[0]
+    nblk = (n - nb_) // bs
+    for k in range(nblk):
+        o = nb_ + k * bs
+        for i in range(bs):
+            acc = 0.0
+            for l in range(bs):
+                acc += W[o + i, o + l] * b[o + l]
+            z[o + i] = acc
+    for i in range(nb_):
+        acc = b[i]
+        for j in range(nb_, n):
+            acc -= W[i, j] * b[j]
+        z[i] = acc
+    for i in range(nb_):
+        acc = 0.0
+        for j in range(nb_):
+            acc += W[i, j] * z[j]
+        U[r, i] = acc
+    for i in range(nb_, n):
+        acc = z[i]
+        for j in range(nb_):
+            acc -= W[i, j] * U[r, j]
+        U[r, i] = acc
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _factor_any(J, h, gamma, W, piv, row, nb_, bs, tP, tQ):
+    if nb_ > 0:
+        return _factor_arrow(J, h, gamma, W, piv, row, nb_, bs, tP, tQ)
+    return _factor(J, h, gamma, W, piv, row)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -456,6 +554,8 @@ _SIGNATURE = _RETURN(
     types.int64,  # order
     types.int64,  # error_order
     types.int64,  # controller: 0 PI (Gustafsson/Soederlind), 1 predictive (Gustafsson 1994, as in RODAS)
+    types.int64,  # arrow_nb: border size of a bordered block-diagonal Jacobian (0: dense)
+    types.int64,  # arrow_bs: its block size
 )
 
 
@@ -496,6 +596,8 @@ def integrate(
     order,
     error_order,
     controller,
+    arrow_nb,
+    arrow_bs,
 ):
     """Integrate y' = rhs(t, y, p) from t0 to t1 (t1 > t0); see solver.solve for the contract."""
     n = y0.size
@@ -518,6 +620,9 @@ def integrate(
     W = np.empty((n, n))
     piv = np.empty(n, np.int64)
     row = np.empty(n)
+    tP = np.empty((2 * max(arrow_bs, 1), max(arrow_nb, arrow_bs, 1)))  # P rows, then a D-block buffer
+    tQ = np.empty((max(arrow_nb, 1), max(arrow_bs, 1)))
+    zbuf = np.empty(n)
     ft = np.zeros(n)
     U = np.empty((s, n))
     K = np.empty((nq, n))
@@ -669,12 +774,13 @@ def integrate(
             break
 
         stats[ST_LU] += 1
-        if not _factor(J, hs, gamma, W, piv, row):
+        if not _factor_any(J, hs, gamma, W, piv, row, arrow_nb, arrow_bs, tP, tQ):
             stats[ST_REJECTED] += 1
             h = 0.25 * hs
             reject_prev = True
             continue
-        stats[ST_RHS] += _ros_step(rhs, t, y, p, hs, t_cap, f0, ft, W, A, C, c, d, m, U, ytmp, ftmp, ynew)
+        stats[ST_RHS] += _ros_step(rhs, t, y, p, hs, t_cap, f0, ft, W, A, C, c, d, m, U, ytmp, ftmp, ynew,
+                                   arrow_nb, arrow_bs, zbuf)
         err = _error_norm(U, e, y, ynew, rtol, atol, errvec)
         bad = _first_nonfinite(ynew)
         if bad >= 0 or not math.isfinite(err):
@@ -742,10 +848,10 @@ def integrate(
                 _dense(th_ev, y, ynew, K, yev)
                 he = t_ev - t
                 stats[ST_LU] += 1
-                if he > 10.0 * _EPS * abs(t) and _factor(J, he, gamma, W, piv, row):
+                if he > 10.0 * _EPS * abs(t) and _factor_any(J, he, gamma, W, piv, row, arrow_nb, arrow_bs, tP, tQ):
                     # yint <- re-integrated state at t_ev (ynew is kept for the dense output)
                     stats[ST_RHS] += _ros_step(
-                        rhs, t, y, p, he, t_cap, f0, ft, W, A, C, c, d, m, U, ytmp, ftmp, yint
+                        rhs, t, y, p, he, t_cap, f0, ft, W, A, C, c, d, m, U, ytmp, ftmp, yint, arrow_nb, arrow_bs, zbuf
                     )
                     err_e = _error_norm(U, e, y, yint, rtol, atol, errvec)
                     if math.isfinite(err_e) and err_e <= 1.0 and _first_nonfinite(yint) < 0:

@@ -472,6 +472,11 @@ def vibration_section(ctx: Context) -> Section:
         s.blocks.append(h3("Mechanical modes: the actuator as a stepped beam (seed 000 §2.3.2)"))
         s.blocks.append(items_table(ctx, ctx.sec("beam")))
         s.blocks.append(fig_lateral_modes(ctx))
+        if ctx.v("column.elastic_critical_load") is not None:
+            try:
+                s.blocks.append(fig_stepped_column(ctx))
+            except HydroservoError as exc:
+                s.warnings.append(f"stepped-column amplification curve not computed: {exc}")
     if rows:
         s.blocks.append(h3("Linearised modes"))
         s.blocks.append(table(["operating point", "position", "mode", "natural frequency", "damping ratio", "kind"], rows,
@@ -495,16 +500,81 @@ def fig_lateral_modes(ctx: Context) -> F.Figure:
     neutral = d.cylinder.pivot_length_neutral
     if neutral is not None:
         F.mark(ax, X(neutral), v("beam.first_lateral_frequency_neutral"), label="design: neutral length")
+    f2 = [v("beam.second_lateral_frequency_retracted"), v("beam.second_lateral_frequency_extended")]
+    if None not in f2:
+        ax.plot(X(np.array([lengths[0], lengths[-1]])), f2, "s--", color="#ff7f0e", lw=0.8, ms=5,
+                label="second lateral mode, retracted and extended (FE)")
     ax.set_xlabel(X.label("pin-to-pin length"))
     ax.set_ylabel("natural frequency [Hz]")
     X.secondary(ax, "x")
     _legend(ax)
     ser = [_series("first lateral mode", "pin length", "m", lengths, frequency=("Hz", f1))]
+    if None not in f2:
+        ser.append(_series("second lateral mode", "pin length", "m", np.array([lengths[0], lengths[-1]]),
+                           frequency=("Hz", np.asarray(f2, float))))
     pts = [_pt("neutral", pin_length=(neutral or float("nan"), "m"), frequency=(v("beam.first_lateral_frequency_neutral"), "Hz"))]
-    cap = ("First lateral natural frequency of the actuator as a stepped beam between its pins (tube and rod as "
+    cap = ("Lateral natural frequencies (Hz) of the actuator as a stepped beam between its pins (tube and rod as "
            "Euler-Bernoulli beams tied at the piston and rod-end bearings, hydroservo.calcs.beam) versus the pin-to-pin "
-           "length; the seed's band is for the whole platform, which this single-actuator model does not include.")
+           f"length ({F.unit_label(X.unit)}): the first mode over the extension, "
+           f"{v('beam.lateral_frequency_max'):.3g} Hz retracted to {v('beam.lateral_frequency_min'):.3g} Hz extended, "
+           "and the second mode at the two ends; the seed's band is for the whole platform, which this "
+           "single-actuator model does not include.")
     return F.finish(fig, "fig-lateral-modes", cap, ser, pts)
+
+
+def fig_stepped_column(ctx: Context) -> F.Figure:
+    """Crookedness amplification of the stepped column (tube + rod between the pins, fully
+    extended) versus the compressive load: the FE response of calcs.beam ``stepped_column`` (seed
+    000 §2.2.2: kinked initial shape, its differential equations solved by finite elements) and
+    the half-sine value 1 / (1 - P / P_cr), with the design's rod load marked."""
+    from hydroservo.analysis.derived import actuator_masses
+    from hydroservo.calcs import registry
+
+    d, v = ctx.design, ctx.v
+    c, m = d.cylinder, d.materials
+    tube_len, _, _ = actuator_masses(d)
+    p_cr = v("column.elastic_critical_load")
+    # the load the column check uses (analysis.design_calc.beam_sections)
+    rod_load = d.load.max_rod_load if d.load.max_rod_load is not None else ctx.derived.cap_area * d.supply.pressure
+    e0 = c.initial_deflection or 0.0
+    spec = registry.get("stepped_column")
+    loads = p_cr * np.linspace(0.02, 0.9, 30)
+    amp, amp_sine = [], []
+    for P in loads:
+        out = spec.run_si(pin_length=c.pivot_length_max, tube_length=tube_len, rod_length=c.rod_length,
+                          tube_outside_diameter=c.outside_diameter, bore=c.bore, rod_outside_diameter=c.rod_diameter,
+                          rod_inside_diameter=c.rod_inside_diameter, tube_modulus=m.body.modulus,
+                          rod_modulus=m.rod.modulus, rod_yield_strength=m.rod.yield_strength, load=float(P),
+                          initial_deflection=e0)
+        amp.append(out["column.amplification"])
+        amp_sine.append(out["column.amplification_sine"])
+    amp, amp_sine = np.array(amp), np.array(amp_sine)
+    Fd = ctx.disp("N")
+    fig, ax = F.new()
+    ax = ax[0, 0]
+    ax.plot(Fd(loads), amp, "k-", label="FE, kinked initial shape (calcs.beam stepped_column)")
+    ax.plot(Fd(loads), amp_sine, ":", color="#1f77b4", label="half-sine imperfection 1 / (1 - P/P_cr)")
+    ax.axvline(Fd(p_cr), color="grey", ls="--", lw=0.8, label="elastic critical load P_cr (FE)")
+    crit = v("column.critical_load")
+    n_req = d.requirements.min_safety_factor
+    if crit is not None and n_req:
+        ax.axvline(Fd(crit / n_req), color="#d62728", ls=":", lw=0.9,
+                   label=f"critical load / required safety factor {n_req:g}")
+    F.mark(ax, Fd(rod_load), v("column.amplification"), label="design: maximum rod load")
+    ax.set_ylim(1.0, min(12.0, float(np.max(amp)) * 1.05))
+    ax.set_xlabel(Fd.label("compressive load between the pins"))
+    ax.set_ylabel("deflection amplification w_max / e0 [-]")
+    Fd.secondary(ax, "x")
+    _legend(ax, fontsize=7)
+    ser = [_series("stepped-column amplification", "load", "N", loads, amplification=("", amp),
+                   amplification_sine=("", amp_sine))]
+    pts = [_pt("design", load=(rod_load, "N"), amplification=(v("column.amplification"), ""))]
+    cap = (f"Stepped-column buckling with initial crookedness (seed 000 §2.2.2), fully extended "
+           f"({fmt(c.pivot_length_max, 'm', None, ctx.system)} between the pins, initial offset e0 = "
+           f"{fmt(e0, 'm', None, ctx.system)}): largest lateral deflection over e0 versus the compressive load "
+           f"({F.unit_label(Fd.unit)}); elastic critical load {fmt(p_cr, 'N', None, ctx.system)}, amplification "
+           f"{v('column.amplification'):.3g} at the design's rod load, safety factor {v('column.safety_factor'):.3g}.")
+    return F.finish(fig, "fig-stepped-column", cap, ser, pts)
 
 
 def fig_oil_stiffness(ctx: Context) -> F.Figure:

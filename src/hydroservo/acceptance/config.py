@@ -40,6 +40,8 @@ class AcceptanceConfig(BaseModel):
     df_frequencies: q_list("Hz") = Field([0.5, 1.0, 2.0, 5.0, 10.0], description="describing-function frequencies")
     df_amplitudes: q_list("") = Field([0.02, 0.1], description="describing-function amplitudes as fractions of each "
                                                               "axis's acceleration-limited amplitude at the frequency")
+    bandwidth_acceleration: q("m/s**2") = Field(0.1 * 9.80665, description="acceleration amplitude of the heave "
+                                                                            "frequency-response runs of the requirements test")
     threshold_step: q("m") = Field(0.0001, description="small heave step of the dynamic-threshold test")
     hysteresis_frequency: q("Hz") = Field(0.05, description="frequency of the very slow sine of the hysteresis test")
     hysteresis_amplitude: q("m") = Field(0.01, description="heave amplitude of the hysteresis test")

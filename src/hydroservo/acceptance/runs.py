@@ -116,24 +116,41 @@ def step_run(model: PlatformModel, axis: int, amplitude: float, duration: float,
     return run_platform(m, y0, duration, t, rtol=rtol, tstops=[t0], scenario="step")
 
 
+def acceleration_profile_run(model: PlatformModel, axis: int, edges, levels, duration: float, rate: float = 2000.0,
+                             rtol: float = 1e-7) -> PlatformResult:
+    """A piecewise-constant commanded acceleration of one axis: ``levels[k]`` from ``edges[k]``
+    (zero before the first edge), with the velocity and position integrated exactly; the
+    edges are solver stops.  Steps (response time, transport delay) and pulses / doublets
+    (impulse response) are special cases."""
+    edges = np.asarray(edges, float)
+    levels = np.asarray(levels, float)
+    m = model.copy()
+    t = np.linspace(0.0, duration, int(round(duration * rate)) + 1)
+    t = np.union1d(t, np.concatenate([edges - 1e-9, edges]))   # the table jumps sharply at each edge
+    acc = np.zeros(len(t))
+    vel = np.zeros(len(t))
+    pos = np.zeros(len(t))
+    for k, e in enumerate(edges):
+        prev = levels[k - 1] if k else 0.0
+        da = levels[k] - prev
+        tau = np.clip(t - e, 0.0, None)
+        acc += np.where(t >= e, da, 0.0)
+        vel += da * tau
+        pos += 0.5 * da * tau**2
+    pose, rate6, acc6 = np.zeros((len(t), 6)), np.zeros((len(t), 6)), np.zeros((len(t), 6))
+    pose[:, axis], rate6[:, axis], acc6[:, axis] = pos, vel, acc
+    m.table(t, pose, rate6, acc6)
+    y0 = m.equilibrium()
+    t_out = np.linspace(0.0, duration, int(round(duration * rate)) + 1)
+    stops = [float(e) for e in edges if 0.0 < e < duration]
+    return run_platform(m, y0, duration, t_out, rtol=rtol, tstops=stops, scenario="acceleration-profile")
+
+
 def acceleration_step_run(model: PlatformModel, axis: int, acceleration: float, duration: float, t0: float = 0.05,
                           rate: float = 2000.0, rtol: float = 1e-7) -> PlatformResult:
     """A step of the commanded acceleration of one axis at t0 (position 0.5 a (t - t0)^2): the
     response-time and transport-delay input (seed 000 §2.1, §7.1)."""
-    m = model.copy()
-    t = np.linspace(0.0, duration, int(round(duration * rate)) + 1)
-    tau = np.clip(t - t0, 0.0, None)
-    pose, vel, acc = np.zeros((len(t), 6)), np.zeros((len(t), 6)), np.zeros((len(t), 6))
-    pose[:, axis] = 0.5 * acceleration * tau**2
-    vel[:, axis] = acceleration * tau
-    acc[:, axis] = np.where(t >= t0, acceleration, 0.0)
-    # the table interpolates linearly: put a sample just before t0 so the jump is sharp
-    tt = np.insert(t, int(np.searchsorted(t, t0)), t0 - 1e-9)
-    k = int(np.searchsorted(t, t0))
-    pose, vel, acc = (np.insert(a, k, a[k - 1], axis=0) for a in (pose, vel, acc))
-    m.table(tt, pose, vel, acc)
-    y0 = m.equilibrium()
-    return run_platform(m, y0, duration, t, rtol=rtol, tstops=[t0], scenario="acceleration-step")
+    return acceleration_profile_run(model, axis, [t0], [acceleration], duration, rate, rtol)
 
 
 def leg_sine_run(model: PlatformModel, leg: int, amplitude: float, frequency: float, periods: int = 3,
@@ -185,4 +202,4 @@ def leg_force_spread(r: PlatformResult, t_from: float = 0.0) -> float:
 
 
 __all__ = ["AxisLimits", "axis_acceleration", "axis_limits", "command_history", "leg_force_spread",
-           "leg_sine_run", "sine_run", "step_run", "acceleration_step_run", "D"]
+           "leg_sine_run", "sine_run", "step_run", "acceleration_step_run", "acceleration_profile_run"]

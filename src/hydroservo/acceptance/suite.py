@@ -254,14 +254,29 @@ def hysteresis(ctx: Context) -> TestResult:
 
 @acceptance_test("threshold")
 def threshold(ctx: Context) -> TestResult:
-    """Dynamic threshold: time to 63 % of a small heave step."""
+    """Dynamic threshold: time to 63 % of small heave steps (the configured step and larger
+    ones, x 10 and x 50); a step below the servo's resolution (valve threshold over the loop
+    gain) never gets there (reported as None) -- the smallest step that does is the threshold."""
     cfg = ctx.config
-    r = R.step_run(ctx.model, 2, cfg.threshold_step, 1.5, rate=2000.0)
-    t = r.t[:r.n_valid]
-    t63 = S.time_to_fraction(t, r.pose()[:, 2], 0.05, 0.632, final=r.pose()[0, 2] + cfg.threshold_step)
+    steps = [cfg.threshold_step, 10 * cfg.threshold_step, 50 * cfg.threshold_step]
+    rows = []
+    for st in (steps[0], steps[2]) if ctx.quick else steps:
+        r = R.step_run(ctx.model, 2, st, 1.5, rate=2000.0)
+        t = r.t[:r.n_valid]
+        t63 = S.time_to_fraction(t, r.pose()[:, 2], 0.05, 0.632, final=r.pose()[0, 2] + st)
+        rows.append({"step": st, "time_to_63": t63 if math.isfinite(t63) else None})
+    reached = [row["step"] for row in rows if row["time_to_63"] is not None]
+    ch = ctx.model.channels[0]
+    # the step the play (threshold / hysteresis) swallows: e = (w/2) v_gain / K_v at the leg, over n_z
+    hw = 0.5 * max(ch.get("threshold"), ch.get("hysteresis"))
+    resolution = hw * ch.get("valve_velocity_gain") / max(ch.get("kv"), 1e-12)
+    t_main = rows[0]["time_to_63"]
     lim = cfg.threshold_time_max
-    return TestResult("threshold", None if lim is None else bool(t63 <= lim),
-                      {"step": cfg.threshold_step, "time_to_63": t63}, {"threshold_time_max": lim} if lim else {})
+    passed = None if lim is None else bool(t_main is not None and t_main <= lim)
+    return TestResult("threshold", passed, {"steps": rows, "step": cfg.threshold_step, "time_to_63": t_main,
+                                            "smallest_step_reached": min(reached) if reached else None,
+                                            "leg_resolution_estimate": resolution},
+                      {"threshold_time_max": lim} if lim else {})
 
 
 def _acc_step(ctx: Context):
@@ -270,6 +285,13 @@ def _acc_step(ctx: Context):
         r = R.acceleration_step_run(ctx.model, 2, a, 0.35, t0=0.05)
         ctx.cache["acc_step"] = (r, a)
     return ctx.cache["acc_step"]
+
+
+def _chain_latency(ctx: Context) -> dict:
+    from hydroservo.cueing import latency as drive_latency
+    from hydroservo.platform.cue import platform_cueing
+
+    return drive_latency(platform_cueing(ctx.model.platform))
 
 
 @acceptance_test("latency")
@@ -282,13 +304,21 @@ def latency(ctx: Context) -> TestResult:
     acc = r.origin_acceleration()[:, 2]
     d5 = S.step_delay(t, acc, 0.05, 0.05)
     d50 = S.step_delay(t, acc, 0.05, 0.5)
-    # pulse: the difference of two steps 20 ms apart (linear superposition of small signals)
-    metrics = {"step_delay_5pct": d5, "step_delay_50pct": d50, "seed_hardware_delay": 0.068,
-               "servo_latency": d50}
+    # impulse: a 20 ms acceleration pulse (and the opposite pulse 0.3 s later, so the platform
+    # returns to rest): delay to 5 % of the response peak
+    a = 0.05 * G0
+    rp = R.acceleration_profile_run(ctx.model, 2, [0.05, 0.07, 0.35, 0.37], [a, 0.0, -a, 0.0], 0.34)
+    tp = rp.t[:rp.n_valid]
+    d_imp = S.impulse_delay(tp, rp.origin_acceleration()[:, 2], 0.05, 0.05)
+    chain = _chain_latency(ctx)
+    metrics = {"step_delay_5pct": d5, "step_delay_50pct": d50, "impulse_delay_5pct": d_imp,
+               "servo_latency": d50, "command_chain": chain,
+               "total": d50 + chain["total"], "filter_plus_servo": d50 + chain["command_filter"],
+               "seed_hardware_delay": 0.068}
     lim = ctx.config.latency_budget
-    return TestResult("latency", bool(d50 <= lim), metrics, {"latency_budget": lim},
-                      notes=["servo only; the cueing and command-filter delays are added by the requirements test "
-                             "when the platform file has a [cueing] section"])
+    return TestResult("latency", bool(metrics["total"] <= lim), metrics, {"latency_budget": lim},
+                      notes=["servo latency = time to 50 % of a heave acceleration-command step; the seed's 68 ms "
+                             "hardware delay included its elliptic filter, so it compares with filter_plus_servo"])
 
 
 @acceptance_test("leg-balance")
@@ -301,6 +331,65 @@ def leg_balance(ctx: Context) -> TestResult:
     lim = ctx.config.leg_balance_max
     return TestResult("leg-balance", None if lim is None else bool(spread <= lim), {"force_spread": spread},
                       {"leg_balance_max": lim} if lim is not None else {})
+
+
+# --- OMCT through the cueing algorithm ----------------------------------------------------
+
+#: OMCT tests: name -> (input channel, output channel); channels 0-2 specific force x, y, z,
+#: 3-5 angular rate roll, pitch, yaw (aircraft input; felt at the pilot for the output)
+OMCT_TESTS = {
+    "surge": (0, 0), "sway": (1, 1), "heave": (2, 2), "roll": (3, 3), "pitch": (4, 4), "yaw": (5, 5),
+    "pitch-to-surge": (4, 0), "roll-to-sway": (3, 1), "surge-to-pitch": (0, 4), "sway-to-roll": (1, 3),
+}
+
+
+def _omct_run(ctx: Context, cin: int, w: float, amplitude: float) -> dict:
+    from hydroservo.cueing import AircraftMotion
+    from hydroservo.platform.cue import run_cue
+
+    f = w / (2 * math.pi)
+    periods = 2 if ctx.quick else 3
+    t_end = (1 + periods) / f
+    rate = max(100.0, 20 * f)
+    t = np.arange(int(round(t_end * rate)) + 1) / rate
+    fade = 1.0 / f
+    env = np.where(t < fade, 0.5 * (1 - np.cos(math.pi * t / fade)), 1.0)
+    sig = amplitude * env * np.sin(w * t)
+    sf = np.zeros((len(t), 3))
+    sf[:, 2] = G0
+    ar = np.zeros((len(t), 3))
+    if cin < 3:
+        sf[:, cin] += sig
+    else:
+        ar[:, cin - 3] = sig
+    run = run_cue(ctx.model.platform, AircraftMotion(t, sf, ar, name=f"omct {w:.3g} rad/s"), model=ctx.model,
+                  output_rate=max(100.0, 20 * f))
+    tr = run.result.t[:run.result.n_valid]
+    u = np.interp(tr, t, sig)
+    felt = np.column_stack([run.felt_specific_force, run.felt_angular_rate])
+    return {"t": tr, "u": u, "felt": felt, "t0": fade, "f": f, "run": run}
+
+
+@acceptance_test("omct")
+def omct(ctx: Context) -> TestResult:
+    """OMCT-style frequency responses through the cueing algorithm and the simulated platform:
+    the six direct axes and four cross-couplings at the frequencies 10^(k/5) rad/s, k = -5..6
+    (gain and phase of the felt specific force / angular rate at the pilot against the
+    aircraft input)."""
+    ws_all = S.omct_frequencies()
+    ws = ws_all[[0, 5, 9]] if ctx.quick else ws_all
+    tests = {k: v for k, v in OMCT_TESTS.items() if not ctx.quick or k in ("heave", "pitch-to-surge")}
+    out = {}
+    for name, (cin, cout) in tests.items():
+        amp = 1.0 if cin < 3 else 0.05   # 1 m/s^2, 0.05 rad/s (assumed small-signal amplitudes)
+        rows = []
+        for w in ws:
+            d = _omct_run(ctx, cin, float(w), amp)
+            fr = S.frequency_response(d["t"], d["u"], d["felt"][:, cout], d["f"], d["t0"])
+            rows.append({"frequency_rad_s": float(w), **fr})
+        out[name] = rows
+    return TestResult("omct", None, {"tests": out, "frequencies_rad_s": ws.tolist()},
+                      notes=["input amplitudes 1 m/s^2 (specific force) and 0.05 rad/s (angular rate), assumed"])
 
 
 # --- the seed's requirements (§2.1) -------------------------------------------------------
@@ -332,7 +421,7 @@ def requirements(ctx: Context) -> TestResult:
     freqs = [1.0, 2.0, 3.0, 5.0, 8.0, 12.0] if ctx.quick else [0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 15.0, 20.0]
     gains, phases = [], []
     for f in freqs:
-        amp = 0.05 * G0 / (2 * math.pi * f) ** 2
+        amp = cfg.bandwidth_acceleration / (2 * math.pi * f) ** 2
         rr, t0 = R.sine_run(ctx.model, 2, amp, f, periods=2)
         tt = rr.t[:rr.n_valid]
         _, _, qdd = R.command_history(rr.model, tt)
@@ -372,10 +461,10 @@ def requirements(ctx: Context) -> TestResult:
     metrics["spurious_acceleration"] = {"per_leg_peak": peaks, "peak": max(peaks), "drive_amplitude": amp_leg}
     limits["spurious_acceleration"] = cfg.spurious_acceleration
     checks["spurious_acceleration"] = max(peaks) <= cfg.spurious_acceleration
-    # latency budget: servo (+ cueing and filter delays where configured)
+    # latency budget: host frames + hold + command filter (cueing.drive) + the measured servo delay
     lat = latency(ctx).metrics["servo_latency"]
-    chain = ctx.cache.get("chain_latency", 0.0)
-    metrics["latency"] = {"servo": lat, "cueing_and_filter": chain, "total": lat + chain}
+    chain = _chain_latency(ctx)["total"]
+    metrics["latency"] = {"servo": lat, "command_chain": chain, "total": lat + chain}
     limits["latency_budget"] = cfg.latency_budget
     checks["latency"] = lat + chain <= cfg.latency_budget
     metrics["checks"] = checks

@@ -54,7 +54,12 @@ class Param:
                 raise InputError(fld, value, f"must be one of {', '.join(self.choices)}")
             return value
         if self.kind == "integer":
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+            if isinstance(value, str):  # from the command line (--set leg=2)
+                try:
+                    value = float(value.strip())
+                except ValueError:
+                    raise InputError(fld, value, "must be a whole number") from None
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value != int(value):
                 raise InputError(fld, value, "must be a whole number")
             return int(value)
         if self.kind == "quantity_list":

@@ -307,13 +307,29 @@ class PlatformModel:
         rscale = np.concatenate([[1.0] * 6, *(_hyd_rate_scale(self.channels[0], self.hyd, ps),) * 6])
         ridx = [i for i in range(self.n_states) if i >= 6]
 
-        y, step = newton_polish(lambda yy: self.derivatives(yy, t), lambda yy: self.jacobian(yy, t), y, idx, ridx,
-                                scale[idx], rscale)
-        res = float(np.max(np.abs(self.derivatives(y, t)[ridx] / rscale)))
+        # the play operator (hysteresis / threshold) holds any input within its band: at rest its
+        # output is the loop's current, so solve without it and set it afterwards (as for one channel)
+        work = self.copy()
+        work.set_channel("hysteresis", 0.0)
+        work.set_channel("threshold", 0.0)
+        play = [D.N_BODY + i * nh + k for i in range(D.N_LEGS) for k, s_ in enumerate(self.hyd) if int(s_) == CL.Y_HYST]
+        idx = [i for i in idx if i not in play]
+        ridx = [i for i in ridx if i not in play]
+        keep_u = [k for k in range(self.n_states) if k in idx]
+        y, step = newton_polish(lambda yy: work.derivatives(yy, t), lambda yy: work.jacobian(yy, t), y, idx, ridx,
+                                scale[keep_u], rscale[[k - 6 for k in ridx]])
+        res = float(np.max(np.abs(work.derivatives(y, t)[ridx] / rscale[[k - 6 for k in ridx]])))
         if not np.isfinite(res) or (res > 1e-6 and step > 1e-9):
             raise PlatformSimulationError(
                 f"no equilibrium found at pose {q0.tolist()} (largest scaled residual {res:.3g}): "
                 "the legs cannot hold the payload there (check the supply pressure, areas and pose)", None)
+        if play:
+            aux = np.empty((1, D.N_AUX))
+            DM.outputs(np.array([float(t)]), np.ascontiguousarray(y[None, :]), 1, work.p.copy(), aux)
+            cur = aux[0, [len(D.AUX_NAMES) + i * len(D.LEG_AUX_NAMES) + D.LEG_AUX_NAMES.index("current")
+                          for i in range(D.N_LEGS)]]
+            for i, k in enumerate(play):
+                y[k] = cur[i] / self.channels[i].get("rated_current")
         return y
 
 

@@ -471,3 +471,6 @@ def plot_fault_result(r: PlatformResult, path: str) -> str:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+#: the scenarios of this module (plotted with plot_fault_result by the CLI)
+FAULT_SCENARIOS = ("power-failure", "jack-bottomed", "runaway")

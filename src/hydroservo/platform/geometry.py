@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from hydroservo.acceptance.config import AcceptanceConfig
 from hydroservo.cueing.config import CueingConfig
 from hydroservo.design import load_design
 from hydroservo.design.loader import format_errors
@@ -198,6 +199,7 @@ class PlatformFile(_Section):
     pilot: Pilot | None = None
     accelerometers: list[Accelerometer] = Field(default_factory=list)
     cueing: CueingConfig | None = None
+    acceptance: AcceptanceConfig | None = None
 
 
 @dataclass

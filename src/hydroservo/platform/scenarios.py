@@ -253,3 +253,8 @@ def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | No
         raise InputError("rtol", rtol, "must be within 1e-12 .. 1e-2")
     m = (model or PlatformModel.from_platform(platform)).copy()
     return sc.run(m, args, {"duration": t_end, "rtol": rtol})
+
+
+# the fault cases (issue 10 §1-2) register themselves here; imported last because they use
+# this module's decorator
+import hydroservo.platform.faults  # noqa: E402,F401

@@ -255,7 +255,7 @@ class Channel:
             idx.append(L.Y_Z)
         if self.get("lead_tp") > 0.0:
             idx.append(L.Y_LEAD)
-        if self.get("hysteresis") > 0.0:
+        if self.get("hysteresis") > 0.0 or self.get("threshold") > 0.0:
             idx.append(L.Y_HYST)
         if self.get("supply_mode") > 0.5:
             idx.append(L.Y_PS)

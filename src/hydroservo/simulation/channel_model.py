@@ -215,8 +215,12 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     if failed:
         i_frac = p[L.P_PF_BIAS]  # no current: the spool sits at its mechanical bias
 
-    # --- servovalve: threshold, hysteresis, spool dynamics ---------------------
-    hw = 0.5 * p[L.P_HYSTERESIS]
+    # --- servovalve: hysteresis / threshold, spool dynamics ------------------------
+    # Both are reversal effects: hysteresis is the width of the flow-current loop, threshold
+    # the current increment needed to reverse the output (Merritt 1967 §9.2; seed 000 Table
+    # 5.1 "resolution").  A play operator (backlash) of the larger width models both; a dead
+    # zone would instead kill every small signal about null, which lap already describes.
+    hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
     hyst = y[L.Y_HYST]
     if hw > 0.0:
         dhyst = p[L.P_HYST_RATE] * dead_zone(i_frac - hyst, hw)
@@ -224,9 +228,8 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     else:
         dhyst = 0.0
         drive = i_frac
-    drive = dead_zone(drive, p[L.P_THRESHOLD])
     if failed:
-        drive = p[L.P_PF_BIAS]  # the mechanical bias is a spool offset, not a current: no threshold
+        drive = p[L.P_PF_BIAS]  # the mechanical bias is a spool offset, not a current: no play
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
     dxv = vv
     dvv = wn * wn * (drive - xv) - 2.0 * zeta * wn * vv
@@ -545,7 +548,7 @@ def jacobian(t, y, p, J):
     # partials of i_frac with respect to states: via u (x, p1l, p2l) and lead
     di_x, di_p1l, di_p2l, di_lead = di * duo_u * du_x, di * duo_u * du_p1l, di * duo_u * du_p2l, di * duo_lead
 
-    hw = 0.5 * p[L.P_HYSTERESIS]
+    hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
     hyst = y[HYST]
     if hw > 0.0:
         e = i_frac - hyst
@@ -562,8 +565,7 @@ def jacobian(t, y, p, J):
     else:
         drive0 = i_frac
         dd_x, dd_p1l, dd_p2l, dd_lead, dd_hyst = di_x, di_p1l, di_p2l, di_lead, 0.0
-    th = p[L.P_THRESHOLD]
-    dzone = 0.0 if (-th <= drive0 <= th or failed) else 1.0
+    dzone = 0.0 if failed else 1.0
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
     J[XV, VV] = 1.0
     J[VV, XV] = -wn * wn

@@ -212,6 +212,7 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
     work = ch.copy()
     work.set("lead_tp", 0.0)
     work.set("hysteresis", 0.0)
+    work.set("threshold", 0.0)
     if hold:  # the loop holds the load at x0: a constant position command there
         work.set("control_mode", L.CTRL_POSITION)
         work.set("cmd_type", L.CMD_CONST)

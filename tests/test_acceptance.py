@@ -1,0 +1,155 @@
+"""Acceptance tests (hydroservo.acceptance): the measurement methods on signals with known
+answers (a pure delay, a first- and a second-order system, white noise, a backlash loop),
+and the suite on the Series 500 platform (symmetry, the seed's qualitative findings, the
+JSON contract of ``hydroservo platform test``)."""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from hydroservo.acceptance import signals as S
+from hydroservo.acceptance.compare import compare
+from hydroservo.acceptance.suite import TESTS, run_suite
+from hydroservo.errors import InputError
+from hydroservo.platform.dynamics import PlatformModel
+from hydroservo.platform.envelope import single_axis_limits
+from hydroservo.platform.geometry import load_platform
+
+from conftest import EXAMPLES
+
+S500_PLATFORM = EXAMPLES / "cae-series500-platform.toml"
+CLI = [sys.executable, "-m", "hydroservo.cli.main"]
+
+
+# --- measurement methods on known signals -------------------------------------------------
+
+def test_pure_delay_step_and_impulse():
+    t = np.linspace(0, 1, 10001)
+    tau, t0 = 0.068, 0.1
+    y = np.where(t >= t0 + tau, 1.0, 0.0)
+    assert S.step_delay(t, y, t0, 0.05) == pytest.approx(tau, abs=2e-4)
+    pulse = np.where((t >= t0 + tau) & (t < t0 + tau + 0.02), 1.0, 0.0)
+    assert S.impulse_delay(t, pulse, t0, 0.05) == pytest.approx(tau, abs=2e-4)
+
+
+def test_frequency_response_of_a_delay_and_a_second_order_system():
+    f, tau = 2.0, 0.03
+    t = np.linspace(0, 5, 20001)
+    u = np.sin(2 * math.pi * f * t)
+    y = 0.5 * np.sin(2 * math.pi * f * (t - tau))
+    fr = S.frequency_response(t, u, y, f, 1.0)
+    assert fr["gain"] == pytest.approx(0.5, rel=1e-6)
+    assert fr["phase_deg"] == pytest.approx(-360 * f * tau, abs=1e-4)
+    wn, zeta = 2 * math.pi * 3.0, 0.3
+    sys2 = signal.lti([wn**2], [1, 2 * zeta * wn, wn**2])
+    t = np.linspace(0, 8, 80001)
+    u = np.sin(2 * math.pi * f * t)
+    _, y, _ = signal.lsim(sys2, u, t)
+    h = wn**2 / ((1j * 2 * math.pi * f) ** 2 + 2 * zeta * wn * 1j * 2 * math.pi * f + wn**2)
+    fr = S.frequency_response(t, u, y, f, 4.0)
+    assert fr["gain"] == pytest.approx(abs(h), rel=1e-4)
+    assert fr["phase_deg"] == pytest.approx(math.degrees(np.angle(h)), abs=0.05)
+
+
+def test_time_to_63_percent_of_a_first_order_lag():
+    tau = 0.05
+    t = np.linspace(0, 1, 100001)
+    y = np.where(t >= 0.1, 1 - np.exp(-(t - 0.1) / tau), 0.0)
+    assert S.time_to_fraction(t, y, 0.1, 0.632, final=1.0) == pytest.approx(-tau * math.log(1 - 0.632), rel=1e-4)
+    assert S.time_to_fraction(t, 0.5 * y, 0.1, 0.632, final=1.0) == math.inf   # never reaches 63 %
+
+
+def test_noise_analysis_recovers_the_noise_rms():
+    rng = np.random.default_rng(1)
+    f = 0.5
+    t = np.arange(0, 8, 1e-3)
+    sigma = 0.05
+    a = 2.0 * np.sin(2 * math.pi * f * t) + rng.normal(0, sigma, t.size)
+    na = S.noise_analysis(t, a, f, 0.0)
+    assert na["fundamental_amplitude"] == pytest.approx(2.0, rel=1e-3)
+    assert na["noise_rms"] == pytest.approx(sigma, rel=0.03)
+    assert na["noise_ratio"] == pytest.approx(sigma / (2.0 / math.sqrt(2)), rel=0.03)
+    clean = S.noise_analysis(t, np.sin(2 * math.pi * f * t), f, 0.0)
+    assert clean["noise_rms"] < 1e-12
+
+
+def test_hysteresis_width_of_a_backlash():
+    t = np.linspace(0, 20, 20001)
+    u = np.sin(2 * math.pi * 0.1 * t)
+    w = 0.1
+    y = np.empty_like(u)
+    y[0] = 0.0
+    for k in range(1, len(u)):   # play operator of width w
+        y[k] = min(max(y[k - 1], u[k] - w / 2), u[k] + w / 2)
+    assert S.hysteresis_width(u[2000:], y[2000:]) == pytest.approx(w, rel=0.02)
+
+
+def test_omct_frequencies_and_bad_input():
+    w = S.omct_frequencies()
+    assert len(w) == 12 and w[0] == pytest.approx(0.1) and w[-1] == pytest.approx(10 ** 1.2)
+    with pytest.raises(InputError):
+        S.harmonic(np.linspace(0, 1, 100), np.zeros(100), 0.5, 0.0)   # less than one period
+
+
+# --- the suite on the Series 500 platform --------------------------------------------------
+
+@pytest.fixture(scope="module")
+def model():
+    return PlatformModel.from_platform(load_platform(S500_PLATFORM))
+
+
+def test_suite_quick_results(model):
+    res = {r.name: r for r in run_suite(model, ["excursion", "envelope", "leg-balance", "latency", "threshold"],
+                                        quick=True)}
+    # excursions are the kinematics' single-axis limits (platform.envelope, functional legs)
+    lim = single_axis_limits(model.platform, "functional")
+    np.testing.assert_allclose(res["excursion"].metrics["excursion"], [min(a.positive, a.negative) for a in lim])
+    # breakpoints: v / (2 pi x) and a / (2 pi v)
+    m = res["excursion"].metrics
+    bz = res["envelope"].metrics["breakpoints"]["z"]
+    assert bz["travel_to_velocity"] == pytest.approx(m["velocity"][2] / (2 * math.pi * m["excursion"][2]))
+    assert bz["velocity_to_acceleration"] == pytest.approx(m["acceleration"][2] / (2 * math.pi * m["velocity"][2]))
+    # a symmetric platform in pure heave loads all six legs alike
+    assert res["leg-balance"].metrics["force_spread"] < 1e-6
+    # latency = command chain (host frame + hold + filter group delay) + the measured servo delay
+    lat = res["latency"].metrics
+    assert lat["total"] == pytest.approx(lat["servo_latency"] + lat["command_chain"]["total"])
+    assert 0.0 < lat["step_delay_5pct"] < lat["step_delay_50pct"] < 0.1
+    assert res["latency"].passed is (lat["total"] <= 0.150)
+    # the play of the valve swallows steps below the resolution; larger ones get through
+    th = res["threshold"].metrics
+    assert th["steps"][0]["step"] < th["leg_resolution_estimate"] and th["steps"][0]["time_to_63"] is None
+    assert th["smallest_step_reached"] is not None and th["smallest_step_reached"] > th["leg_resolution_estimate"] * 0.5
+
+
+def test_conventional_seals_give_a_larger_turnaround_bump(model):
+    """Seed 000 §3: the hydrostatic jack (about 38 lbf friction) against a conventional one
+    (about 300 lbf): the reversal bump grows several times."""
+    cmp = compare(model, variants=("as-designed", "conventional"), tests=("turnaround-bump",), quick=True)
+    hyd = cmp["as-designed"]["summary"]["turnaround_bump_g"]
+    conv = cmp["conventional"]["summary"]["turnaround_bump_g"]
+    assert conv > 2.5 * hyd
+
+
+def test_cli_platform_test_json_contract(tmp_path):
+    out = subprocess.run(CLI + ["platform", "test", str(S500_PLATFORM), "--tests", "leg-balance,latency", "--quick",
+                                "--json", "--out", str(tmp_path)], capture_output=True, text=True)
+    assert out.returncode in (0, 1), out.stderr
+    res = json.loads(out.stdout)
+    assert [t["name"] for t in res["tests"]] == ["leg-balance", "latency"]
+    for t in res["tests"]:
+        assert set(t) >= {"name", "passed", "metrics", "limits"}
+        assert t["passed"] in (True, False, None)
+    assert (tmp_path / "results.json").exists()
+    bad = subprocess.run(CLI + ["platform", "test", str(S500_PLATFORM), "--tests", "lattency"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "latency" in bad.stdout + bad.stderr
+
+
+def test_every_documented_test_is_registered():
+    assert set(TESTS) == {"excursion", "describing-function", "noise", "turnaround-bump", "hysteresis", "threshold",
+                          "latency", "leg-balance", "omct", "envelope", "requirements"}

@@ -8,6 +8,7 @@ where strings become SI floats and SI floats become display strings.
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
 from typing import Any
 
@@ -95,8 +96,21 @@ def parse(value: Any, unit: str, field: str = "") -> float:
     ``value`` is a pint quantity string (``"3.5 in"``), a pint Quantity, or a
     plain number when ``unit`` is dimensionless (``""``).  A bare number for a
     dimensional quantity is refused: the unit must be explicit.
-    Raises :class:`InputError` naming ``field`` on any problem.
+    An offset temperature unit (degC, degF) is accepted only on its own
+    (``"40 degC"``): inside a compound (``"1 degC*s"``, ``"5 degC/min"``) pint
+    would silently add 273.15 K, so it is refused with a hint to use ``delta_degC`` or K.
+    Raises :class:`InputError` naming ``field`` on any problem; no pint exception
+    escapes (every ``pint.PintError`` becomes an InputError).
     """
+    try:
+        return _parse(value, unit, field)
+    except InputError:
+        raise
+    except pint.errors.PintError as exc:  # DimensionalityError, OffsetUnitCalculusError, ...
+        raise InputError(field, value, f"cannot be converted to {dimensionality(unit)} (e.g. {unit or '1'}): {exc}") from None
+
+
+def _parse(value: Any, unit: str, field: str) -> float:
     if isinstance(value, bool):
         raise InputError(field, value, f"must be a quantity in units of {dimensionality(unit)}")
     if isinstance(value, (int, float)):
@@ -114,17 +128,25 @@ def parse(value: Any, unit: str, field: str = "") -> float:
                 q = Q_(text)
             except Exception as exc:  # pint raises many kinds; all mean "not a quantity"
                 raise InputError(field, value, f"is not a quantity pint can read ({exc})") from None
+            offset = _offset_units_in(text)
+            items = list(q.unit_items()) if isinstance(q, pint.Quantity) else []
+            if offset and not (len(items) == 1 and items[0][1] == 1 and items[0][0] in offset):
+                raise InputError(
+                    field, value,
+                    f"uses the offset temperature unit {', '.join(sorted(offset))} inside a compound unit; "
+                    "write a temperature on its own ('40 degC') or a difference as delta_degC or K",
+                )
         elif isinstance(value, pint.Quantity):
             q = value
         else:
             raise InputError(field, value, f"must be a quantity string in units of {dimensionality(unit)}")
         if not isinstance(q, pint.Quantity):  # a plain number written as a string
             q = Q_(float(q), "")
-        if unit == "Hz" and _is_angular(q):
+        target = _unit(unit) if unit else ureg.dimensionless
+        if unit == "Hz" and q.dimensionality == target.dimensionality and _is_angular(q):
             # pint treats the radian as 1, so "600 rad/s" would read as 600 Hz; an angular
             # rate is converted to cycles per second instead (1 rpm = 1/60 Hz, 2 pi rad/s = 1 Hz).
             q = Q_(q.to("rad/s").magnitude / (2.0 * math.pi), "Hz")
-        target = _unit(unit) if unit else ureg.dimensionless
         if q.dimensionality != target.dimensionality:
             got = "dimensionless" if q.dimensionless else str(q.dimensionality)
             raise InputError(
@@ -136,14 +158,43 @@ def parse(value: Any, unit: str, field: str = "") -> float:
     return out
 
 
-_ANGLE_UNITS = ("radian", "degree", "revolution", "turn", "cycle", "arcminute", "arcsecond", "grade", "gradian")
+_NAME_TOKEN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+@lru_cache(maxsize=1024)
+def _offset_unit_name(token: str) -> str | None:
+    """The canonical name of ``token`` if it is an offset (non-multiplicative) unit such as degC."""
+    try:
+        names = ureg.parse_unit_name(token)
+    except Exception:
+        return None
+    for _prefix, name, _suffix in names:
+        try:
+            if not Q_(1.0, name)._is_multiplicative:
+                return name
+        except Exception:
+            continue
+    return None
+
+
+def _offset_units_in(text: str) -> set[str]:
+    """Offset units named in a quantity string (degC, degF, ...)."""
+    found = set()
+    for tok in _NAME_TOKEN.findall(text):
+        name = _offset_unit_name(tok)
+        if name:
+            found.add(name)
+    return found
 
 
 def _is_angular(q: pint.Quantity) -> bool:
-    """True if the quantity's units contain an angle (rad, deg, rev, rpm, ...)."""
+    """True if the quantity's units contain an angle (rad, deg, arcmin, rev, rpm, ...).
+
+    Decided from each unit's root units (an angle roots in the radian), not from its
+    name: ``degree_Celsius`` contains "degree" but is a temperature.
+    """
     for name, _exp in q.unit_items():
-        root = ureg.get_root_units(name)[1]
-        if any(a in name for a in _ANGLE_UNITS) or "radian" in str(root) or name in ("revolutions_per_minute", "rpm"):
+        if "radian" in str(ureg.get_root_units(name)[1]):
             return True
     return False
 

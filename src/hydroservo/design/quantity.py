@@ -30,6 +30,10 @@ def _parser(unit: str, positive: bool, nonnegative: bool):
             x = units.parse(value, unit)
         except InputError as exc:
             raise ValueError(exc.expected) from None
+        except Exception as exc:  # noqa: BLE001 - units.parse maps pint's errors; this is the last guard
+            # pydantic only turns ValueError/AssertionError into a ValidationError: anything else
+            # (a pint DimensionalityError is a TypeError) would escape the design loader.
+            raise ValueError(f"cannot be read as {units.dimensionality(unit)} ({type(exc).__name__}: {exc})") from None
         if positive and x <= 0:
             raise ValueError("must be greater than zero")
         if nonnegative and x < 0:
@@ -58,6 +62,8 @@ def q_list(unit: str, *, us: str | None = None) -> Any:
                 out.append(units.parse(v, unit))
             except InputError as exc:
                 raise ValueError(f"item {i} ({v!r}) {exc.expected}") from None
+            except Exception as exc:  # noqa: BLE001 - see _parser
+                raise ValueError(f"item {i} ({v!r}) cannot be read as {units.dimensionality(unit)} ({type(exc).__name__}: {exc})") from None
         return out
 
     return Annotated[list[float], BeforeValidator(parse), UnitMeta(unit, us)]

@@ -242,3 +242,33 @@ def test_existing_scheduler_same_code_path(tmp_path):
     assert r.exit_code == 0, r.output
     rows = read_table(tmp_path / "e.parquet").to_pylist()
     assert sorted(x["point_id"] for x in rows) == sorted(point_id(p) for p in s.points())
+
+
+def test_two_runs_on_one_client_keep_their_tasks(tmp_path):
+    """Regression: a second run_study on the same client had its tasks cancelled
+    ("lost dependencies") because both runs used the same data-derived keys for the
+    scattered payload and the tasks; the first run's release then removed the second's."""
+    from distributed import Client
+
+    from hydroservo.studies import evaluate_many, local_cluster
+
+    body = RANDOM.format(n=6).replace(', "sim.step.overshoot"', '').replace('[simulation.step]\namplitude = "0.5 in"\n', '')
+    s = load_study(_study(tmp_path, body))
+    other = load_study(_study(tmp_path, body.replace('"performance.max_velocity"', '"performance.max_velocity", "column.safety_factor"'), "o.toml"))
+    assert {point_id(p) for p in s.points()} == {point_id(p) for p in other.points()}  # same points, other outputs
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        summaries = [run_study(s, str(tmp_path / f"r{i}.parquet"), client=client) for i in range(3)]
+        mixed = run_study(other, str(tmp_path / "o.parquet"), client=client)
+        rows = evaluate_many(client, s, s.points())
+        after = run_study(s, str(tmp_path / "r3.parquet"), client=client)
+    for summ in summaries + [mixed, after]:
+        assert (summ.evaluated, summ.ok, summ.failed) == (6, 6, 0), summ.errors
+    first = {r["point_id"]: r for r in read_table(tmp_path / "r0.parquet").to_pylist()}
+    for i in (1, 2, 3):
+        again = {r["point_id"]: r for r in read_table(tmp_path / f"r{i}.parquet").to_pylist()}
+        assert again.keys() == first.keys()
+        assert all(again[k]["performance.max_velocity"] == first[k]["performance.max_velocity"] for k in first)
+    # the run with other outputs got its own results, not the first run's cached tasks
+    o = read_table(tmp_path / "o.parquet").to_pylist()
+    assert all(r["column.safety_factor"] is not None and r["column.safety_factor"] > 1 for r in o)
+    assert [r["point_id"] for r in rows] == [point_id(p) for p in s.points()] and all(r["status"] == "ok" for r in rows)

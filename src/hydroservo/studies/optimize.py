@@ -31,7 +31,9 @@ class _Problem:
         self.fields = [p.field for p in study.parameters]
         self.rows: list[dict] = []
         self.scale = 1.0
-        self.pl_future = client.scatter(self.pl, broadcast=True) if client is not None else None
+        # one future of this run only (hash=False): a data-derived key shared with another run on
+        # the same client can be released under it (see hydroservo.studies.runner)
+        self.pl_future = client.scatter([self.pl], broadcast=True, hash=False)[0] if client is not None else None
 
     def point(self, x) -> dict[str, float]:
         return {f: float(v) for f, v in zip(self.fields, x)}

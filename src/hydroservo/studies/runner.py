@@ -5,12 +5,22 @@ Exactly-once: every point has a stable id (hash of its inputs); points already i
 the output are skipped; each task is keyed by its point id, so the scheduler runs
 a task again on another worker when its worker dies (distributed's
 ``allowed-failures``), and the client writes each id once.
+
+Several runs on one client: each run's keys are its own.  The payload is scattered
+with ``hash=False`` (a fresh key, not one derived from the data) and every task key
+carries a per-run token.  With data-derived keys a second run of the same study
+re-used the first run's keys: the first run's release of its payload and tasks
+(a message on the client's batched stream) could reach the scheduler after the
+second run had registered the same keys (``update_data`` travels on another
+comm), so the scheduler forgot the payload under the second run's tasks and
+cancelled them ("lost dependencies"), or handed back the first run's results.
 """
 
 from __future__ import annotations
 
 import os
 import time
+import uuid
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -103,9 +113,13 @@ def _run(study, client, todo, writer, summary, chunk_size, flush_seconds, progre
 
     summary.workers = len(client.scheduler_info().get("workers", {}))
     summary.scheduler = client.scheduler.address
-    pl = client.scatter(payload(study), broadcast=True)
+    # one future for the whole payload (scattering the dict itself would scatter each value),
+    # under a key of this run only
+    [pl] = client.scatter([payload(study)], broadcast=True, hash=False)
+    run_token = uuid.uuid4().hex[:12]
     t0 = time.perf_counter()
-    futures = {client.submit(evaluate_point, pl, p, pid, key=f"hydroservo-point-{pid}"): (pid, p) for pid, p in todo}
+    futures = {client.submit(evaluate_point, pl, p, pid, key=f"hydroservo-point-{run_token}-{pid}"): (pid, p)
+               for pid, p in todo}
     buf: list[dict] = []
     written: set[str] = set()
     last_flush = time.monotonic()
@@ -136,13 +150,18 @@ def _run(study, client, todo, writer, summary, chunk_size, flush_seconds, progre
         writer.write(buf)
         for f in futures:
             f.release()
+        pl.release()
         summary.wall_time = time.perf_counter() - t0
     return summary
 
 
 def evaluate_many(client, study: Study, points: list[dict[str, float]]) -> list[dict]:
     """Evaluate ``points`` on the cluster in parallel; rows in the order of ``points``."""
-    pl = client.scatter(payload(study), broadcast=True)
+    [pl] = client.scatter([payload(study)], broadcast=True, hash=False)  # see the module docstring
     futs = [client.submit(evaluate_point, pl, p, point_id(p), pure=False) for p in points]
-    rows = client.gather(futs)
-    return rows
+    try:
+        return client.gather(futs)
+    finally:
+        for f in futs:
+            f.release()
+        pl.release()

@@ -399,6 +399,31 @@ def seed002_sections(d: Design, x: Derived) -> list[SectionResult]:
     return out
 
 
+def misalignment_sections(d: Design, x: Derived) -> list[SectionResult]:
+    """Angular misalignment stack-up (seed 000 §3.3) through the ``misalignment_stackup`` calc:
+    worst case, 3 sigma and the allowable, each component's tolerance and variance share,
+    and the error of the assembly given by ``misalignment.errors`` (0 when none is given)."""
+    m = d.misalignment
+    if m is None:
+        return []
+    names = list(m.components)
+    tol = [m.components[n] for n in names]
+    sec = _section("misalignment", "Angular misalignment stack-up (seed 000 §3.3)", "misalignment_stackup", dict(
+        tolerances=tol, allowable=m.allowable, distribution=m.distribution,
+        errors=[m.errors.get(n, 0.0) for n in names]), skip_lists=True)
+    shares = registry.get("misalignment_stackup").run_si(tolerances=tol, allowable=m.allowable)["misalignment.variance_shares"]
+    for n, t, sh in zip(names, tol, shares):
+        sec.items.append(Item(f"misalignment.component.{n}", f"{n.replace('_', ' ')} — tolerance", t, "rad", "arcmin"))
+        sec.items.append(Item(f"misalignment.share.{n}", f"{n.replace('_', ' ')} — share of the 3-sigma variance", sh, ""))
+    q = {it.name: it.value for it in sec.items}
+    key = "misalignment.three_sigma" if m.criterion == "three_sigma" else "misalignment.worst_case"
+    if q[key] > m.allowable:
+        arc = 180 * 60 / math.pi
+        sec.warnings.append(f"misalignment: {key.split('.')[1].replace('_', ' ')} angular error {q[key] * arc:.3g} arcmin "
+                            f"exceeds the allowable {m.allowable * arc:.3g} arcmin")
+    return [sec]
+
+
 # --- requirements -------------------------------------------------------------
 
 SAFETY_FACTORS = {
@@ -450,6 +475,7 @@ def analyse(design: Design) -> Analysis:
     a.sections.extend(performance_sections(design, x))
     a.sections.extend(safety_sections(design, x))
     a.sections.extend(seed002_sections(design, x))
+    a.sections.extend(misalignment_sections(design, x))
     for sec in a.sections:
         a.warnings.extend(sec.warnings)
     a.requirements = check_requirements(design, a)

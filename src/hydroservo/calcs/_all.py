@@ -5,6 +5,7 @@ from hydroservo.calcs import (  # noqa: F401
     bearings,
     cushions,
     fluid,
+    misalignment,
     performance,
     safety,
     stiffness,

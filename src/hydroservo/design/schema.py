@@ -45,6 +45,8 @@ Ratio = q("")
 RatioNN = q("", nonnegative=True)
 Stiffness = q("N/m", nonnegative=True)
 Damping = q("N*s/m", nonnegative=True)
+AngleNN = q("rad", nonnegative=True, us="arcmin")
+SignedAngle = q("rad", positive=False, us="arcmin")
 
 
 class Section(BaseModel):
@@ -414,6 +416,39 @@ class RotaryActuator(Section):
     inertia: q("kg*m**2") = Field(description="rotational inertia of actuator and valve")
 
 
+class Misalignment(Section):
+    """Angular misalignment stack-up of the assembled parts (seed 000 §3.3).
+
+    Each component's worst-case angular error of the piston shaft about the true
+    axis (between piston centre and rod-end bearing) is its tolerance; the
+    statistical stack treats it as 3 sigma (``distribution = "normal"``, the seed's
+    convention) or as the half-width of a uniform spread.  ``errors`` holds one
+    assembly's actual signed component errors (what a Monte Carlo study draws).
+    """
+
+    allowable: q("rad", us="arcmin") = Field(description="permissible angular error of the shaft in the rod-end bearing before metal-to-metal contact")
+    components: dict[str, AngleNN] = Field(description="worst-case angular error (tolerance) of each part, by name, e.g. cylinder_straightness = '0.40 arcmin'")
+    distribution: Literal["normal", "uniform"] = Field("normal", description="tolerance convention: normal (tolerance = 3 sigma) or uniform over +/- tolerance")
+    errors: dict[str, SignedAngle] = Field(default_factory=dict, description="actual signed angular error of named components in one assembly (others 0)")
+    criterion: Literal["three_sigma", "worst_case"] = Field("three_sigma", description="stack compared with the allowable for the warning: three_sigma (seed 000 §3.3) or worst_case")
+
+    @model_validator(mode="after")
+    def _check(self):
+        problems = []
+        if not self.components:
+            problems.append(("components", None, "must name at least one component"))
+        for k in self.errors:
+            if k not in self.components:
+                import difflib
+
+                close = difflib.get_close_matches(k, self.components, n=1)
+                hint = f"did you mean '{close[0]}'?" if close else f"components: {', '.join(self.components)}"
+                problems.append(("errors", self.errors, f"names '{k}', which is not one of the components ({hint})"))
+        if problems:
+            raise CrossFieldError(problems)
+        return self
+
+
 class Design(Section):
     title: str = Field(description="design name")
     source: str = Field("", description="where the values come from")
@@ -434,6 +469,7 @@ class Design(Section):
     tvc: TVCStudy | None = None
     butterfly_valve: ButterflyValve | None = None
     rotary_actuator: RotaryActuator | None = None
+    misalignment: Misalignment | None = None
 
     @property
     def load_mass(self) -> float:

@@ -48,14 +48,32 @@ def _scalar(name: str, v: Any) -> float | None:
         raise HydroservoError(f"output {name} is not a scalar ({type(v).__name__})") from None
 
 
+#: output groups whose section needs neither the derived state nor the other sections: a study
+#: asking only for these runs that section alone (the misalignment Monte Carlo evaluates
+#: thousands of points; the full analysis takes ~0.25 s a point, the section ~0.1 ms).
+_STANDALONE_GROUPS = {"misalignment": "misalignment_sections"}
+
+
+def _calc_quantities(design, names: list[str]) -> dict:
+    """The analysis quantities that ``names`` need: one standalone section when every name
+    belongs to it (the same calc and mapping as ``analyse``), else the full analysis."""
+    groups = {n.split(".", 1)[0] for n in names}
+    if len(groups) == 1 and next(iter(groups)) in _STANDALONE_GROUPS:
+        from hydroservo.analysis import design_calc
+
+        sections = getattr(design_calc, _STANDALONE_GROUPS[next(iter(groups))])(design, None)
+        return {it.name: it for sec in sections for it in sec.items}
+    from hydroservo.analysis import analyse
+
+    return analyse(design).quantities
+
+
 def compute_outputs(design, outputs: list[str], scenarios: dict[str, dict]) -> dict[str, float | None]:
     """The named outputs of a validated design (SI floats; None where the model gives none)."""
     res: dict[str, float | None] = {}
     calc_names = [n for n in outputs if not n.startswith(("sim.", "linear."))]
     if calc_names:
-        from hydroservo.analysis import analyse
-
-        q = analyse(design).quantities
+        q = _calc_quantities(design, calc_names)
         for n in calc_names:
             if n not in q:
                 raise HydroservoError(f"calc quantity {n} is not computed for this design")

@@ -347,12 +347,19 @@ def _omct_run(ctx: Context, cin: int, w: float, amplitude: float) -> dict:
     from hydroservo.cueing import AircraftMotion
     from hydroservo.platform.cue import run_cue
 
+    key = ("omct", cin, w, amplitude)
+    if key in ctx.cache:
+        return ctx.cache[key]
     f = w / (2 * math.pi)
-    periods = 2 if ctx.quick else 3
-    t_end = (1 + periods) / f
+    # below 1 rad/s the periods are long (up to 63 s) and the wash-out filters settle within
+    # a few seconds: half a period of fade-in and one analysed period; above, a full fade and
+    # two (three) periods
+    slow = w < 1.0
+    periods = 1 if slow else (2 if ctx.quick else 3)
+    fade = (0.5 if slow else 1.0) / f
+    t_end = fade + periods / f
     rate = max(100.0, 20 * f)
     t = np.arange(int(round(t_end * rate)) + 1) / rate
-    fade = 1.0 / f
     env = np.where(t < fade, 0.5 * (1 - np.cos(math.pi * t / fade)), 1.0)
     sig = amplitude * env * np.sin(w * t)
     sf = np.zeros((len(t), 3))
@@ -367,7 +374,8 @@ def _omct_run(ctx: Context, cin: int, w: float, amplitude: float) -> dict:
     tr = run.result.t[:run.result.n_valid]
     u = np.interp(tr, t, sig)
     felt = np.column_stack([run.felt_specific_force, run.felt_angular_rate])
-    return {"t": tr, "u": u, "felt": felt, "t0": fade, "f": f, "run": run}
+    ctx.cache[key] = {"t": tr, "u": u, "felt": felt, "t0": fade, "f": f}
+    return ctx.cache[key]
 
 
 @acceptance_test("omct")
@@ -375,7 +383,7 @@ def omct(ctx: Context) -> TestResult:
     """OMCT-style frequency responses through the cueing algorithm and the simulated platform:
     the six direct axes and four cross-couplings at the frequencies 10^(k/5) rad/s, k = -5..6
     (gain and phase of the felt specific force / angular rate at the pilot against the
-    aircraft input)."""
+    aircraft input).  A direct test and the cross-coupling with the same input share one run."""
     ws_all = S.omct_frequencies()
     ws = ws_all[[0, 5, 9]] if ctx.quick else ws_all
     tests = {k: v for k, v in OMCT_TESTS.items() if not ctx.quick or k in ("heave", "pitch-to-surge")}

@@ -16,7 +16,7 @@ import numpy as np
 
 from hydroservo.platform import dynamics_layout as D
 from hydroservo.platform import dynamics_model as DM
-from hydroservo.platform.dynamics import PlatformModel
+from hydroservo.platform.dynamics import CONTROLLER, PlatformModel
 from hydroservo.platform.geometry import load_platform
 from hydroservo.simulation.solver import solve
 from hydroservo.simulation.solver_types import continue_at_event
@@ -50,7 +50,7 @@ def _solve(model, y0, t_end, t_eval, rtol):
     p[D.PP_EVENTS_ON] = 1.0
     return solve(DM.rhs, DM.jac, 0.0, t_end, y0, p, t_eval=t_eval, rtol=rtol, atol=model.tolerances(rtol),
                  events=DM.events, n_events=D.EVENTS_PER_LEG * D.N_LEGS, handler=continue_at_event,
-                 max_steps=10_000_000, arrow=(D.N_BODY, model.nh))
+                 max_steps=10_000_000, arrow=(D.N_BODY, model.nh), controller=CONTROLLER)
 
 
 def run_platform_case(case: str, quick: bool = False) -> dict:

@@ -443,6 +443,11 @@ class PlatformResult:
         return str(path)
 
 
+#: step-size controller of the platform runs: Gustafsson's predictive rule takes about 25 %
+#: fewer steps than the PI rule on the platform cases at the same accuracy (platform/bench.py)
+CONTROLLER = "predictive"
+
+
 def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *, rtol: float = 1e-6,
                  tstops=None, scenario: str = "", max_steps: int = 2_000_000, events: bool = True,
                  structured: bool = True, lap_events: bool = False) -> PlatformResult:
@@ -462,7 +467,8 @@ def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.
     res = solve(DM.rhs, DM.jac, 0.0, t_end, np.asarray(y0, float), p, t_eval=t_eval, rtol=rtol,
                 atol=model.tolerances(rtol), tstops=tstops, events=DM.events if events else None, n_events=n_ev,
                 handler=continue_at_event, max_steps=max_steps, state_names=model.state_names(),
-                autonomous=autonomous, arrow=(D.N_BODY, model.nh) if structured else None)
+                autonomous=autonomous, arrow=(D.N_BODY, model.nh) if structured else None,
+                controller=CONTROLLER)
     wall = time.perf_counter() - t0
     n = res.n_valid
     aux = np.full((len(res.t), D.N_AUX), np.nan)

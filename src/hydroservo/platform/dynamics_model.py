@@ -417,6 +417,8 @@ def jac(t, y, p, J):
     qdd2 = wj[_QDD2:_QDD2 + 6]
     Jbody = wj[_JB:_JB + 72].reshape((6, 12))
     for j in range(12):
+        if 6 <= j < 9:
+            continue  # the body equations do not depend on the translational velocity (forces held)
         qq[:] = q
         qv[:] = qd
         if j < 6:
@@ -429,7 +431,7 @@ def jac(t, y, p, J):
             # the leg geometry does not depend on the rates: only w and the rate products change
             h = 1e-7 * max(1.0, abs(qd[j - 6]))
             qv[j - 6] += h
-            if j == 6:
+            if j == 9:
                 wf[:_W] = ws[:_W]
             euler_rates(qq, qv, wf[_E:_E + 9].reshape((3, 3)), wf[_W:_W + 3], wf[_AR:_AR + 3])
         body_acceleration(qq, qv, F, p, wf, qdd2, wj[_C:_C + 36].reshape((6, 6)), False)
@@ -467,6 +469,8 @@ def jac(t, y, p, J):
                 for k in range(6):
                     J[6 + k, base + b] = C[k, i] * fb
     for j in range(12):
+        if 6 <= j < 9:
+            continue
         h = 1e-7 * max(1.0, abs(q[j])) if j < 6 else 1e-7 * max(1.0, abs(qd[j - 6]))
         for k in range(6):
             J[6 + k, j] = (Jbody[k, j] - qdd[k]) / h

@@ -33,7 +33,8 @@ DEFAULTS = {
     "port_transition_fraction": (1e-2, "port passages: transition at 1 % of their drop at rated flow"),
     "valve_frequency": (100.0, "Hz: spool natural frequency when neither natural_frequency nor phase_90_frequency is given"),
     "valve_damping": (0.7, "spool damping ratio when not given"),
-    "hysteresis_rate": (2e4, "1/s: speed of the play operator that models hysteresis"),
+    "hysteresis_rate": (10.0, "speed of the play operator that models hysteresis and threshold, in units of the "
+                        "spool's natural frequency (rad/s): its lag is a tenth of the spool's"),
     "friction_velocity_eps": (1e-4, "m/s: tanh smoothing of the Coulomb term"),
     "lugre_presliding": (1e-5, "m: LuGre pre-sliding displacement at the Coulomb force (sigma0 = Fc / this)"),
     "stop_stiffness": (1e9, "N/m: hard end-stop contact stiffness"),
@@ -157,7 +158,7 @@ class Channel:
         put("valve_zeta", sv.damping_ratio if sv.damping_ratio is not None else _d("valve_damping"))
         put("threshold", sv.threshold)
         put("hysteresis", sv.hysteresis)
-        put("hyst_rate", _d("hysteresis_rate"))
+        put("hyst_rate", _d("hysteresis_rate") * 2.0 * math.pi * f_v)
         put("rated_current", sv.rated_current)
         put("max_current", design.control.current_limit * sv.rated_current)
 

@@ -70,6 +70,25 @@ def dead_zone(u, width):
     return 0.0
 
 
+#: corner rounding of the play operator, as a fraction of its half-width
+PLAY_BAND = 0.25
+
+
+@_jit
+def play_rate(e, hw):
+    """Speed factor of the play operator: a dead zone of half-width ``hw`` in the input minus
+    output, with its corners rounded over PLAY_BAND x hw (softplus) so that the solver meets no
+    kink at each reversal; exact beyond a few band widths."""
+    band = PLAY_BAND * hw
+    return softplus(e - hw, band) - softplus(-e - hw, band)
+
+
+@_jit
+def d_play_rate(e, hw):
+    band = PLAY_BAND * hw
+    return _d_softplus(e - hw, band) + _d_softplus(-e - hw, band)
+
+
 @_jit
 def table_lookup(t, p, off_n, off_t, off_v):
     """Linear interpolation in a table stored in p (held at the ends)."""
@@ -223,7 +242,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
     hyst = y[L.Y_HYST]
     if hw > 0.0:
-        dhyst = p[L.P_HYST_RATE] * dead_zone(i_frac - hyst, hw)
+        dhyst = p[L.P_HYST_RATE] * play_rate(i_frac - hyst, hw)
         drive = hyst
     else:
         dhyst = 0.0
@@ -552,7 +571,7 @@ def jacobian(t, y, p, J):
     hyst = y[HYST]
     if hw > 0.0:
         e = i_frac - hyst
-        dz_e = 0.0 if -hw <= e <= hw else 1.0
+        dz_e = d_play_rate(e, hw)
         rate = p[L.P_HYST_RATE]
         J[HYST, X] = rate * dz_e * di_x
         J[HYST, P1L] = rate * dz_e * di_p1l

@@ -76,17 +76,29 @@ PLAY_BAND = 0.25
 
 @_jit
 def play_rate(e, hw):
-    """Speed factor of the play operator: a dead zone of half-width ``hw`` in the input minus
-    output, with its corners rounded over PLAY_BAND x hw (softplus) so that the solver meets no
-    kink at each reversal; exact beyond a few band widths."""
-    band = PLAY_BAND * hw
-    return softplus(e - hw, band) - softplus(-e - hw, band)
+    """Speed factor of the play operator: a dead zone of half-width ``hw`` in (input - output),
+    exactly zero inside |e| <= hw - b and e -/+ hw beyond hw + b, joined by quadratics
+    over |e| in (hw - b, hw + b), b = PLAY_BAND hw: continuous slope (C1), so the solver meets
+    no kink at each reversal, and no creep inside the band (a soft-plus rounding would let
+    the output drift through the play)."""
+    b = PLAY_BAND * hw
+    a = abs(e)
+    if a <= hw - b:
+        return 0.0
+    r = (a - hw + b) * (a - hw + b) / (4.0 * b) if a < hw + b else a - hw
+    return r if e > 0.0 else -r
 
 
 @_jit
 def d_play_rate(e, hw):
-    band = PLAY_BAND * hw
-    return _d_softplus(e - hw, band) + _d_softplus(-e - hw, band)
+    """d(play_rate)/de."""
+    b = PLAY_BAND * hw
+    a = abs(e)
+    if a <= hw - b:
+        return 0.0
+    if a < hw + b:
+        return (a - hw + b) / (2.0 * b)
+    return 1.0
 
 
 @_jit

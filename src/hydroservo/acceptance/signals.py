@@ -29,7 +29,9 @@ from hydroservo.errors import InputError
 def _whole_periods(t: np.ndarray, frequency: float, t_from: float) -> np.ndarray:
     if not frequency > 0:
         raise InputError("frequency", frequency, "must be positive")
-    periods = math.floor((t[-1] - t_from) * frequency + 1e-9)
+    # a record that ends a sample short of a whole period still counts it (the analysis then
+    # spans the record's end)
+    periods = math.floor((t[-1] - t_from) * frequency + 1e-3)
     if periods < 1:
         raise InputError("t_from", t_from, f"leaves less than one period of {frequency:g} Hz in the record")
     return (t >= t_from - 1e-12) & (t <= t_from + periods / frequency + 1e-12)

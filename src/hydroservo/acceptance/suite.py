@@ -357,8 +357,8 @@ def _omct_run(ctx: Context, cin: int, w: float, amplitude: float) -> dict:
     slow = w < 1.0
     periods = 1 if slow else (2 if ctx.quick else 3)
     fade = (0.5 if slow else 1.0) / f
-    t_end = fade + periods / f
     rate = max(100.0, 20 * f)
+    t_end = fade + periods / f + 2.0 / rate   # two samples past the last whole period
     t = np.arange(int(round(t_end * rate)) + 1) / rate
     env = np.where(t < fade, 0.5 * (1 - np.cos(math.pi * t / fade)), 1.0)
     sig = amplitude * env * np.sin(w * t)

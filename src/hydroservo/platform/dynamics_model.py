@@ -43,23 +43,6 @@ CS = D.CHAN_SIZE
 
 
 @_jit
-def rotation(q, R):
-    """R = Rz(yaw) Ry(pitch) Rx(roll) (platform.kinematics.rotation)."""
-    cr, sr = math.cos(q[3]), math.sin(q[3])
-    cp, sp = math.cos(q[4]), math.sin(q[4])
-    cy, sy = math.cos(q[5]), math.sin(q[5])
-    R[0, 0] = cy * cp
-    R[0, 1] = cy * sp * sr - sy * cr
-    R[0, 2] = cy * sp * cr + sy * sr
-    R[1, 0] = sy * cp
-    R[1, 1] = sy * sp * sr + cy * cr
-    R[1, 2] = sy * sp * cr - cy * sr
-    R[2, 0] = -sp
-    R[2, 1] = cp * sr
-    R[2, 2] = cp * cr
-
-
-@_jit
 def euler_rates(q, qd, E, w, alpha_rates):
     """E (w = E dq_ang), w and the rate-product part of alpha (platform.kinematics)."""
     cp, sp = math.cos(q[4]), math.sin(q[4])
@@ -107,7 +90,20 @@ def leg_geometry(q, qd, p, ws):
     E = ws[_E:_E + 9].reshape((3, 3))
     w = ws[_W:_W + 3]
     euler_rates(q, qd, E, w, ws[_AR:_AR + 3])
-    rotation(q, R)
+    # R from the same sines and cosines (E already holds cy cp, sy cp, -sp, -sy, cy)
+    cr, sr = math.cos(q[3]), math.sin(q[3])
+    cy, sy = E[1, 1], -E[0, 1]
+    sp = -E[2, 0]
+    cp = E[0, 0] / cy if abs(cy) > 0.5 else E[1, 0] / sy
+    R[0, 0] = cy * cp
+    R[0, 1] = cy * sp * sr - sy * cr
+    R[0, 2] = cy * sp * cr + sy * sr
+    R[1, 0] = sy * cp
+    R[1, 1] = sy * sp * sr + cy * cr
+    R[1, 2] = sy * sp * cr - cy * sr
+    R[2, 0] = -sp
+    R[2, 1] = cp * sr
+    R[2, 2] = cp * cr
     base = p[D.PP_BASE:D.PP_BASE + 18]
     top = p[D.PP_TOP:D.PP_TOP + 18]
     px, py, pz = q[0], q[1], p[D.PP_NEUTRAL_HEIGHT] + q[2]

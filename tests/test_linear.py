@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 
 from hydroservo.calcs import registry
-from hydroservo.design import load_design, parse_design
 from hydroservo.linear import linearize, natural_frequency_curve
 from hydroservo.linear.describing import simulated_response
 from hydroservo.linear.linearize import bandwidths, margins
 
-from conftest import EXAMPLES, INDUSTRIAL_STEP_PATH, S500_PATH
+from conftest import INDUSTRIAL_STEP_PATH, S500_PATH
 
 S500 = S500_PATH
 IND = INDUSTRIAL_STEP_PATH

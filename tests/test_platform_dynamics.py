@@ -7,7 +7,6 @@ right-hand side, a single channel carrying a sixth of the payload (vertical legs
 coupled heave step must be that channel's step), the closed-form heave frequency
 sqrt(sum k n_z^2 / m) and seed eq. 2.26."""
 
-import copy
 import json
 import math
 import subprocess
@@ -25,7 +24,6 @@ from hydroservo.platform.dynamics import PlatformModel, run_platform
 from hydroservo.platform.geometry import load_platform, parse_platform
 from hydroservo.platform.scenarios import simulate_platform
 from hydroservo.simulation import layout as CL
-from hydroservo.simulation.channel import Channel
 from hydroservo.simulation.run import equilibrium, run_channel
 
 from conftest import EXAMPLES

@@ -1,6 +1,5 @@
 """Servovalve catalogue: seed 000 Table 5.1 presets, datasheet files, design-file use."""
 
-import copy
 import json
 import tomllib
 

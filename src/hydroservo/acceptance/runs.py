@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hydroservo.platform import dynamics_layout as D
 from hydroservo.platform import dynamics_model as DM
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult, leg_loads, run_platform

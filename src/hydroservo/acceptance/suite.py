@@ -176,18 +176,18 @@ def _noise_runs(ctx: Context) -> dict:
     for k in ctx.axes:
         rows = []
         for frac in cfg.noise_amplitudes[: (1 if ctx.quick else None)]:
-            amp = frac * ctx.limits.amplitude(k, f) / max(cfg.noise_amplitudes) * max(cfg.noise_amplitudes)
-            amp = frac * ctx.limits.excursion[k]
-            amp = min(amp, 0.9 * ctx.limits.amplitude(k, f))
+            # a fraction of the excursion, kept inside the velocity / acceleration limits at f
+            amp = min(frac * ctx.limits.excursion[k], 0.9 * ctx.limits.amplitude(k, f))
             r, t0 = R.sine_run(ctx.model, k, amp, f, periods=2, rate=1000.0)
             t = r.t[:r.n_valid]
             a = R.axis_acceleration(r, k)
             na = S.noise_analysis(t, a, f, t0)
-            cross = max(float(np.max(np.abs(R.axis_acceleration(r, j)[t >= t0]))) for j in range(6) if j != k
-                        and j < 3) if k < 3 or True else 0.0
+            # the five non-driven axes (seed §7.1: peak noise "in both the driven axes and the five
+            # non-driven axis"): m/s^2 for x, y, z, rad/s^2 for roll, pitch, yaw
+            cross = {K.AXES[j]: float(np.max(np.abs(R.axis_acceleration(r, j)[t >= t0]))) for j in range(6) if j != k}
             row = {"amplitude": amp, "peak_velocity": amp * 2 * math.pi * f, "noise_rms": na["noise_rms"],
                    "noise_peak": na["noise_peak"], "noise_ratio": na["noise_ratio"],
-                   "cross_axis_peak_acceleration": cross}
+                   "non_driven_peak_acceleration": cross}
             if pilot is not None:
                 fs, _ = r.point_kinematics(pilot)
                 pk = 0.0

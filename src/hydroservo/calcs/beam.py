@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from hydroservo.calcs.registry import I, N, O, Q, calc
+from hydroservo.calcs.registry import I, O, Q, calc
 from hydroservo.calcs.stiffness import oil_column_stiffness
 from hydroservo.calcs.structure import (
     column_critical_stress,

@@ -364,7 +364,7 @@ def fit_ulrich(column_length: Any, pressure_drop: Any, compression_: Any, sigma:
     if not a > 0:
         raise InputError("compression", y.tolist(), f"does not grow with oil_column_length x pressure_drop (slope 1/beta = {a:.4g} 1/Pa); no positive bulk modulus fits these data")
     resid = y - x @ coef
-    n, dof = l.size, l.size - 2
+    dof = l.size - 2
     inv_s = np.linalg.inv(xs.T @ xs)
     cov_ab = inv_s / np.outer(scale, scale)
     if w is None:

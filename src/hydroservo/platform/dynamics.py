@@ -20,7 +20,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from hydroservo.errors import HydroservoError, InputError
 from hydroservo.platform import dynamics_layout as D

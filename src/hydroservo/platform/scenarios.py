@@ -232,10 +232,6 @@ def parse_pose_text(text: str) -> np.ndarray:
     return K.parse_pose(items)
 
 
-def prepare_model(platform: Platform) -> PlatformModel:
-    return PlatformModel.from_platform(platform)
-
-
 def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | None = None, *,
                       duration: float | None = None, rtol: float = 1e-6,
                       model: PlatformModel | None = None) -> PlatformResult:

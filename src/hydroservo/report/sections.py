@@ -678,7 +678,7 @@ def fig_bearing_leakage(ctx: Context, name: str, b, vals: dict) -> F.Figure:
     family = sorted({*(float(f) * full for f in (0.25, 0.5, 0.75, 1.0)), dp1, *([dp2] if dp2 else [])})
     E = np.linspace(0.0, 0.95, 96)
     q = leakage_curves(E, family, b.diameter, b.clearance, b.taper, b.length, mu)
-    P, Q = ctx.disp("Pa"), ctx.disp("m**3/s")
+    Q = ctx.disp("m**3/s")
     fig, ax = F.new()
     ax = ax[0, 0]
     for dp, row in zip(family, q):

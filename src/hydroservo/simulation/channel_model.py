@@ -590,11 +590,9 @@ def jacobian(t, y, p, J):
         J[HYST, P2L] = rate * dz_e * di_p2l
         J[HYST, LEAD] = rate * dz_e * di_lead
         J[HYST, HYST] = -rate * dz_e
-        drive0 = hyst
         dd_x = dd_p1l = dd_p2l = dd_lead = 0.0
         dd_hyst = 1.0
     else:
-        drive0 = i_frac
         dd_x, dd_p1l, dd_p2l, dd_lead, dd_hyst = di_x, di_p1l, di_p2l, di_lead, 0.0
     dzone = 0.0 if failed else 1.0
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]

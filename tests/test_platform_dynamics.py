@@ -90,7 +90,7 @@ def test_body_acceleration_satisfies_newton_euler_about_the_cg(model):
         F = rng.uniform(1e4, 3e4, 6)
         qdd = np.empty(6)
         DM.leg_geometry(q, qd, p, ws)
-        DM.body_acceleration(q, qd, F, p, ws, qdd, np.empty((6, 6)), False)
+        DM.body_acceleration(q, qd, F, p, ws, qdd, np.empty(36), False)
         R = K.rotation(*q[3:])
         w = K.angular_velocity(q, qd)
         alpha = K.angular_acceleration(q, qd, qdd)
@@ -246,3 +246,38 @@ def test_leg_loads_inverse_dynamics(model, p500):
     out = subprocess.run(CLI + ["platform", "loads", str(S500_PLATFORM), "--accel", "z=0.25 g_0", "--json"],
                          capture_output=True, text=True, check=True)
     np.testing.assert_allclose(json.loads(out.stdout)["leg_forces"], f, rtol=1e-9)
+
+
+def test_waveform_leg_commands_match_the_inverse_kinematics(model, p500):
+    """The Chebyshev series along a sine / chirp command gives the same leg commands as the
+    closed-form inverse kinematics with the velocity-product terms."""
+    m = model.copy()
+    m.sine(np.zeros(6), [0.05, -0.03, 0.08, 0.05, -0.08, 0.1], 0.7, fade=0.5)
+    assert m.p[D.PP_CHEB_ON] > 0
+    p_series = m.p.copy()
+    p_exact = m.p.copy()
+    p_exact[D.PP_CHEB_ON] = 0.0
+    for t in (0.1, 0.37, 0.9, 1.6, 2.25):
+        DM._leg_commands(t, p_series)
+        DM._leg_commands(t, p_exact)
+        for i in range(6):
+            blk = D.PP_CHAN0 + i * D.CHAN_SIZE
+            for slot, tol in ((CL.P_CMD_OFFSET, 1e-11), (CL.P_CMD_EXT_VEL, 1e-9), (CL.P_CMD_EXT_ACC, 1e-7)):
+                assert p_series[blk + slot] == pytest.approx(p_exact[blk + slot], abs=tol)
+
+
+def test_dfdt_matches_a_time_difference_of_the_rhs(model):
+    m = model.copy()
+    m.sine(np.zeros(6), [0.0, 0.0, 0.05, 0.0, 0.03, 0.0], 1.3, fade=0.4)
+    y = m.equilibrium()
+    rng = np.random.default_rng(2)
+    y[6:12] += rng.normal(0, 0.02, 6)
+    for t in (0.13, 0.61, 1.7):
+        ft = np.empty(m.n_states)
+        p = m.p.copy()
+        DM.dfdt(t, y, p, ft)
+        h = 1e-6
+        fd = (m.derivatives(y, t + h) - m.derivatives(y, t - h)) / (2 * h)
+        scale = np.max(np.abs(fd)) + 1e-30
+        assert np.max(np.abs(ft - fd)) / scale < 1e-4
+        assert np.all(ft[:12] == 0.0)

@@ -198,6 +198,44 @@ class PlatformModel:
         p[D.PP_CMD_AMP:D.PP_CMD_AMP + 6] = np.asarray(amp, float)
         p[D.PP_CMD_T0], p[D.PP_CMD_F0], p[D.PP_CMD_F1] = t0, f0, f1
         p[D.PP_CMD_DURATION], p[D.PP_CMD_FADE] = duration, fade
+        self._fit_line_command(np.asarray(q0, float), np.asarray(amp, float))
+
+    def _fit_line_command(self, q0: np.ndarray, amp: np.ndarray) -> None:
+        """Chebyshev series in s of every leg's length along q0 + amp s, s in [-1, 1] (and its
+        two derivatives): the compiled model then evaluates a waveform command's leg lengths,
+        rates and accelerations exactly (chain rule along the line) without the inverse
+        kinematics at each call.  Used only where the series reproduces the closed-form
+        inverse kinematics to 1e-12 m on a check grid; otherwise the exact path is kept."""
+        from numpy.polynomial import chebyshev as C
+
+        p = self.p
+        p[D.PP_CHEB_ON] = 0.0
+        if not np.any(amp):
+            return
+        nc = D.CHEB_DEG + 1
+
+        def lengths(s):
+            return np.array([K.inverse(self.platform, q0 + amp * si) for si in np.atleast_1d(s)])
+
+        try:
+            nodes = np.cos(np.pi * (np.arange(nc) + 0.5) / nc)
+            vals = lengths(nodes)
+        except (InputError, ValueError, FloatingPointError):
+            return
+        check = np.linspace(-1.0, 1.0, 41)
+        exact = lengths(check)
+        for deg in (8, 12, 16, 20, D.CHEB_DEG):   # the lowest degree that is exact enough
+            cols = np.zeros((nc, 3 * D.N_LEGS))    # row k: T_k coefficients of (L, L', L'') of each leg
+            for i in range(D.N_LEGS):
+                c0 = C.chebfit(nodes, vals[:, i], deg)
+                cols[:deg + 1, 3 * i] = c0
+                cols[:deg, 3 * i + 1] = C.chebder(c0)
+                cols[:deg - 1, 3 * i + 2] = C.chebder(c0, 2)
+            approx = np.column_stack([C.chebval(check, cols[:deg + 1, 3 * i]) for i in range(D.N_LEGS)])
+            if np.all(np.isfinite(approx)) and np.max(np.abs(approx - exact)) <= 1e-12:
+                p[D.PP_CHEB:D.PP_CHEB + 3 * D.N_LEGS * nc] = cols.ravel()
+                p[D.PP_CHEB_ON] = deg + 1   # the number of terms
+                return
 
     def step(self, q0, amp, t0: float) -> None:
         """Step of the pose command by ``amp`` (six values) at ``t0`` (add t0 to the tstops)."""
@@ -466,8 +504,8 @@ def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.
     res = solve(DM.rhs, DM.jac, 0.0, t_end, np.asarray(y0, float), p, t_eval=t_eval, rtol=rtol,
                 atol=model.tolerances(rtol), tstops=tstops, events=DM.events if events else None, n_events=n_ev,
                 handler=continue_at_event, max_steps=max_steps, state_names=model.state_names(),
-                autonomous=autonomous, arrow=(D.N_BODY, model.nh) if structured else None,
-                controller=CONTROLLER)
+                autonomous=autonomous, dfdt=None if autonomous else DM.dfdt,
+                arrow=(D.N_BODY, model.nh) if structured else None, controller=CONTROLLER)
     wall = time.perf_counter() - t0
     n = res.n_valid
     aux = np.full((len(res.t), D.N_AUX), np.nan)
@@ -500,9 +538,9 @@ def leg_loads(model: PlatformModel, q, qd=None, qdd=None) -> np.ndarray:
     ws = DM.workspace(p, DM.WS_MAIN)
     DM.leg_geometry(q, qd, p, ws)
     free = np.empty(6)
-    C = np.empty((6, 6))
+    C = np.empty(36)
     DM.body_acceleration(q, qd, np.zeros(6), p, ws, free, C, True)
     try:
-        return np.linalg.solve(C, qdd - free)
+        return np.linalg.solve(C.reshape(6, 6), qdd - free)
     except np.linalg.LinAlgError:
         raise InputError("pose", q.tolist(), "is a singular configuration: the legs cannot carry every load there") from None

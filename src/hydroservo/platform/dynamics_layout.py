@@ -31,6 +31,8 @@ N_BODY = 12
 PCMD_CONST, PCMD_STEP, PCMD_SINE, PCMD_CHIRP, PCMD_TABLE = 0, 1, 3, 4, 5
 #: largest number of hydraulic states per leg (every channel state except x, v, ps, m_in, m_out)
 MAX_HYD = 9
+#: degree of the Chebyshev series of the legs' lengths along a waveform command
+CHEB_DEG = 24
 
 _HEADER = (
     ("base", 18), ("top", 18), ("neutral_height", 1),
@@ -44,8 +46,12 @@ _HEADER = (
     ("n_table", 1), ("table_off", 1),     # table rows: t, q(6), dq(6), ddq(6) -> 19 columns, row-major
     ("events_on", 1),
     ("cmd_cached", 1),     # 1: the legs' commands of a constant pose command are already in their blocks
+    ("last_t", 1), ("last_n", 1), ("last_y", N_BODY + 6 * MAX_HYD),   # the point of the last rhs call
+    # a waveform command moves the pose along one line q0 + amp s: each leg's length as a
+    # Chebyshev series in s on [-1, 1] (with its first and second derivatives)
+    ("cheb_on", 1), ("cheb", 3 * N_LEGS * (CHEB_DEG + 1)),
     # scratch
-    ("force", N_LEGS), ("scratch", 2400),
+    ("force", N_LEGS), ("scratch", 2600),
 )
 
 PP: dict[str, int] = {}
@@ -56,7 +62,7 @@ for _name, _len in _HEADER:
     _off += _len
 PP_CHAN0 = _off
 #: scratch workspaces (views carved by dynamics_model.workspace): one per simultaneous use
-WS_SIZE = 450
+WS_SIZE = 500
 N_WS = 5
 HEADER_SIZE = _off
 CHAN_SIZE = CL.N_PARAMS
@@ -85,6 +91,11 @@ PP_TABLE_OFF: int
 PP_EVENTS_ON: int
 PP_MINV_BODY: int
 PP_CMD_CACHED: int
+PP_LAST_T: int
+PP_LAST_N: int
+PP_LAST_Y: int
+PP_CHEB_ON: int
+PP_CHEB: int
 PP_FORCE: int
 PP_SCRATCH: int
 

@@ -143,9 +143,10 @@ def stiffness_modes(model: PlatformModel, q0=None) -> tuple[list[Mode], dict]:
     DM._forces(0.0, np.ascontiguousarray(y0), p, ws, np.empty(model.n_states), False)
     F[:] = p[D.PP_FORCE:D.PP_FORCE + 6]
     qdd0 = np.empty(6)
-    C = np.empty((6, 6))
+    c_flat = np.empty(36)
     DM.leg_geometry(q, qd, p, ws)
-    DM.body_acceleration(q, qd, F, p, ws, qdd0, C, True)   # C = M^-1 B (pose accelerations per unit leg force)
+    DM.body_acceleration(q, qd, F, p, ws, qdd0, c_flat, True)   # C = M^-1 B (pose accelerations per unit leg force)
+    C = c_flat.reshape(6, 6)
     lengths = ws[DM._L:DM._L + 6].copy()
     G = K.pose_jacobian(model.platform, q)                   # B^T: dL = G dq
     MA = np.empty((6, 6))                                    # M^-1 A: geometric stiffness, forces held
@@ -156,7 +157,7 @@ def stiffness_modes(model: PlatformModel, q0=None) -> tuple[list[Mode], dict]:
         qp = q.copy()
         qp[j] += h
         DM.leg_geometry(qp, qd, p, wf)
-        DM.body_acceleration(qp, qd, F, p, wf, qdd, np.empty((6, 6)), False)
+        DM.body_acceleration(qp, qd, F, p, wf, qdd, np.empty(36), False)
         MA[:, j] = (qdd - qdd0) / h
     ks = np.empty(6)
     for i, ch in enumerate(model.channels):

@@ -103,6 +103,28 @@ def validate(
         raise typer.Exit(1)
 
 
+def _simulation_failed(exc, out_path) -> None:
+    """A failed integration: keep what was computed (``--out``), say when, where and why, exit 3."""
+    partial = exc.result
+    if partial is not None and out_path is not None and partial.n_valid:
+        partial.write(str(out_path))
+        err.print(f"partial result ({partial.n_valid} rows) written to {out_path}")
+    err.print(f"[bold red]simulation failed:[/] {escape(str(exc))}")
+    raise typer.Exit(3) from None
+
+
+def _print_metrics(title: str, metrics: dict, units_of: dict) -> None:
+    from hydroservo import units as u
+
+    t = Table(title=title, title_justify="left")
+    t.add_column("metric")
+    t.add_column("value", justify="right")
+    for k, v in metrics.items():
+        unit = units_of.get(k, "")
+        t.add_row(k, "-" if v is None else u.format_quantity(float(v), unit) if unit else f"{v:.6g}")
+    out.print(t)
+
+
 def _parse_sets(items: list[str] | None) -> dict[str, str]:
     out: dict[str, str] = {}
     for item in items or []:
@@ -168,12 +190,7 @@ def simulate(
         with err.status(f"simulating {scenario} ...", spinner="dots"):
             r = run_scenario(d, scenario, _parse_sets(sets), duration=dur, rtol=rtol)
     except SimulationError as exc:
-        partial = exc.result
-        if out_path is not None and partial.n_valid:
-            partial.write(str(out_path))
-            err.print(f"partial result ({partial.n_valid} rows) written to {out_path}")
-        err.print(f"[bold red]simulation failed:[/] {escape(str(exc))}")
-        raise typer.Exit(3) from None
+        _simulation_failed(exc, out_path)
     written = r.write(str(out_path)) if out_path is not None else None
     if plot is not None:
         from hydroservo.simulation.plots import plot_result
@@ -182,16 +199,9 @@ def simulate(
     if as_json:
         _print_json({"scenario": scenario, "metrics": r.metrics, "output": written})
         return
-    t = Table(title=f"{d.title}: scenario {scenario}", title_justify="left")
-    t.add_column("metric")
-    t.add_column("value", justify="right")
     from hydroservo.simulation.run import METRIC_UNITS
 
-    for k, v in r.metrics.items():
-        unit = METRIC_UNITS.get(k, "")
-        txt = "-" if v is None else u.format_quantity(float(v), unit) if unit else f"{v:.6g}"
-        t.add_row(k, txt)
-    out.print(t)
+    _print_metrics(f"{d.title}: scenario {scenario}", r.metrics, METRIC_UNITS)
     for note in r.notes:
         out.print(f"[dim]note: {escape(note)}[/]")
     if written:
@@ -1022,12 +1032,7 @@ def platform_simulate(
         with err.status(f"simulating {scenario} ...", spinner="dots"):
             r = simulate_platform(p, scenario, _parse_sets(sets), duration=dur, rtol=rtol)
     except PlatformSimulationError as exc:
-        partial = exc.result
-        if partial is not None and out_path is not None and partial.n_valid:
-            partial.write(str(out_path))
-            err.print(f"partial result ({partial.n_valid} rows) written to {out_path}")
-        err.print(f"[bold red]simulation failed:[/] {escape(str(exc))}")
-        raise typer.Exit(3) from None
+        _simulation_failed(exc, out_path)
     written = r.write(str(out_path)) if out_path is not None else None
     if plot is not None:
         from hydroservo.platform.faults import FAULT_SCENARIOS, plot_fault_result
@@ -1044,14 +1049,7 @@ def platform_simulate(
     units_of = {**METRIC_UNITS, "peak_leg_force": "N", "min_leg_force": "N", "max_tracking_error_translation": "m",
                 "max_tracking_error_rotation": "rad", "peak_pilot_acceleration": "m/s**2", "final_value": "",
                 **FAULT_METRIC_UNITS}
-    t = Table(title=f"{escape(p.title)}: scenario {scenario}", title_justify="left")
-    t.add_column("metric")
-    t.add_column("value", justify="right")
-    for k, v in r.metrics.items():
-        unit = units_of.get(k, "")
-        txt = "-" if v is None else u.format_quantity(float(v), unit) if unit else f"{v:.6g}"
-        t.add_row(k, txt)
-    out.print(t)
+    _print_metrics(f"{escape(p.title)}: scenario {scenario}", r.metrics, units_of)
     out.print(f"{r.stats['steps']} steps, {r.stats['states']} states, {r.stats['wall_time'] * 1e3:.1f} ms in the solver "
               f"({r.t[r.n_valid - 1] / r.stats['wall_time']:.0f}x real time)")
     for note in r.notes:

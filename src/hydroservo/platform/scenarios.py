@@ -23,6 +23,7 @@ from hydroservo.errors import InputError
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult, run_platform
 from hydroservo.platform.geometry import Platform
+from hydroservo.simulation.scenarios import convert_params
 
 _AXIS_ALIASES = {"surge": "x", "longitudinal": "x", "sway": "y", "lateral": "y", "heave": "z", "vertical": "z"}
 
@@ -59,13 +60,7 @@ class PlatformScenario:
     duration: Callable[[dict], float]
 
     def convert(self, raw: dict[str, Any]) -> dict[str, Any]:
-        known = {p.name: p for p in self.params}
-        for k in raw:
-            if k not in known:
-                hint = difflib.get_close_matches(k, known, n=1)
-                extra = f"; did you mean '{hint[0]}'?" if hint else f"; parameters: {', '.join(known) or 'none'}"
-                raise InputError(f"{self.name}.{k}", raw[k], f"is not a parameter of scenario '{self.name}'{extra}")
-        return {p.name: (p.convert(raw[p.name], self.name) if p.name in raw else p.default) for p in self.params}
+        return convert_params(self.name, self.params, raw)
 
     def run(self, model: PlatformModel, args: dict, opts: dict) -> PlatformResult:
         st = self.prepare(model, args, opts)

@@ -57,19 +57,19 @@ class Scenario:
         return r
 
     def convert(self, raw: dict[str, Any]) -> dict[str, Any]:
-        known = {p.name: p for p in self.params}
-        for k in raw:
-            if k not in known:
-                hint = difflib.get_close_matches(k, known, n=1)
-                extra = f"; did you mean '{hint[0]}'?" if hint else f"; parameters: {', '.join(known) or 'none'}"
-                raise InputError(f"{self.name}.{k}", raw[k], f"is not a parameter of scenario '{self.name}'{extra}")
-        out = {}
-        for p in self.params:
-            if p.name in raw:
-                out[p.name] = p.convert(raw[p.name], self.name)
-            else:
-                out[p.name] = p.default
-        return out
+        return convert_params(self.name, self.params, raw)
+
+
+def convert_params(scenario: str, params, raw: dict[str, Any]) -> dict[str, Any]:
+    """Quantity-string scenario parameters to SI (defaults for the missing ones); an unknown
+    name is an InputError with a suggestion.  Shared by the channel and platform scenarios."""
+    known = {p.name: p for p in params}
+    for k in raw:
+        if k not in known:
+            hint = difflib.get_close_matches(k, known, n=1)
+            extra = f"; did you mean '{hint[0]}'?" if hint else f"; parameters: {', '.join(known) or 'none'}"
+            raise InputError(f"{scenario}.{k}", raw[k], f"is not a parameter of scenario '{scenario}'{extra}")
+    return {p.name: (p.convert(raw[p.name], scenario) if p.name in raw else p.default) for p in params}
 
 
 SCENARIOS: dict[str, Scenario] = {}

@@ -202,7 +202,9 @@ def mode_table(model: PlatformModel, heaves=None) -> dict:
     seed, when the stroke allows) by both methods, for the CLI and the report."""
     stroke = model.channels[0].get("stroke")
     if heaves is None:
-        xs = [0.7620, 0.3810, 1.1430] if stroke > 1.2 else [0.5 * stroke, 0.3 * stroke, 0.7 * stroke]
+        inch = 0.0254
+        seed_s = [30 * inch, 15 * inch, 45 * inch]   # the seed's S = 30 in and S = 15 / 45 in (§2.3.1)
+        xs = seed_s if stroke > max(seed_s) else [0.5 * stroke, 0.3 * stroke, 0.7 * stroke]
         heaves = [heave_for_leg_position(model, x) for x in xs]
     rows = []
     for z in heaves:

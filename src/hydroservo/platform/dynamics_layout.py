@@ -62,7 +62,7 @@ for _name, _len in _HEADER:
     _off += _len
 PP_CHAN0 = _off
 #: scratch workspaces (views carved by dynamics_model.workspace): one per simultaneous use
-WS_SIZE = 500
+WS_SIZE = 520
 N_WS = 5
 HEADER_SIZE = _off
 CHAN_SIZE = CL.N_PARAMS

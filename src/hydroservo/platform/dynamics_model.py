@@ -70,6 +70,7 @@ _B, _BB, _COL, _ZERO = 165, 171, 177, 183  # body
 _QC, _QDC, _QDDC, _LC, _LDC, _LDDC, _AL = 186, 192, 198, 204, 210, 216, 222  # command
 _G, _DV, _F, _FX, _FV, _QDD, _C, _QQ, _QV, _QDD2, _JB = 225, 261, 297, 303, 309, 315, 321, 357, 363, 369, 375  # jac
 _AJ, _DB, _BBT, _OUT, _CQ, _Z3 = 447, 465, 471, 477, 483, 489   # jac: analytic translation columns
+_VJ = 500   # geometry: upper-joint velocities v + w x r_i (18)
 WS_MAIN, WS_CMD, WS_FD, WS_JAC = 0, 1, 2, 3
 
 
@@ -82,7 +83,8 @@ def workspace(p, k):
 @_jit
 def leg_geometry(q, qd, p, ws):
     """Into workspace ws: R, upper-joint vectors r_i = R a_i, unit leg vectors n_i, lengths
-    L_i, rates dL_i/dt, E, w and the rate part of alpha (platform.kinematics.leg_rates)."""
+    L_i, rates dL_i/dt, the joint velocities v + w x r_i, E, w and the rate part of alpha
+    (platform.kinematics.leg_rates)."""
     R = ws[_R:_R + 9]
     r = ws[_r:_r + 18]
     n = ws[_n:_n + 18]
@@ -122,6 +124,7 @@ def leg_geometry(q, qd, p, ws):
         vj0 = qd[0] + w[1] * r[3 * i + 2] - w[2] * r[3 * i + 1]
         vj1 = qd[1] + w[2] * r[3 * i + 0] - w[0] * r[3 * i + 2]
         vj2 = qd[2] + w[0] * r[3 * i + 1] - w[1] * r[3 * i + 0]
+        ws[_VJ + 3 * i], ws[_VJ + 3 * i + 1], ws[_VJ + 3 * i + 2] = vj0, vj1, vj2
         Ld[i] = n[3 * i + 0] * vj0 + n[3 * i + 1] * vj1 + n[3 * i + 2] * vj2
 
 
@@ -143,11 +146,9 @@ def leg_accelerations(q, qd, qdd, p, ws):
         al[k] = E[3 * k + 0] * qdd[3] + E[3 * k + 1] * qdd[4] + E[3 * k + 2] * qdd[5] + ar[k]
     for i in range(6):
         ri = r[3 * i:3 * i + 3]
-        vj0 = qd[0] + w[1] * ri[2] - w[2] * ri[1]
-        vj1 = qd[1] + w[2] * ri[0] - w[0] * ri[2]
-        vj2 = qd[2] + w[0] * ri[1] - w[1] * ri[0]
-        # w x r, w x (w x r), alpha x r
-        wr0, wr1, wr2 = w[1] * ri[2] - w[2] * ri[1], w[2] * ri[0] - w[0] * ri[2], w[0] * ri[1] - w[1] * ri[0]
+        vj0, vj1, vj2 = ws[_VJ + 3 * i], ws[_VJ + 3 * i + 1], ws[_VJ + 3 * i + 2]   # v + w x r (leg_geometry)
+        # w x r = vj - v, w x (w x r), alpha x r
+        wr0, wr1, wr2 = vj0 - qd[0], vj1 - qd[1], vj2 - qd[2]
         c0 = w[1] * wr2 - w[2] * wr1
         c1 = w[2] * wr0 - w[0] * wr2
         c2 = w[0] * wr1 - w[1] * wr0
@@ -468,7 +469,6 @@ def jac(t, y, p, J):
     # but not the body, so only the wrench of the held forces changes; and
     # dv_i/dx_j = (vj_ij - n_ij dL_i/dt) / L_i with vj the upper joint's velocity
     r = ws[_r:_r + 18]
-    w = ws[_W:_W + 3]
     Lw = ws[_L:_L + 6]
     R = ws[_R:_R + 9]
     Minv = p[D.PP_MINV_BODY:D.PP_MINV_BODY + 36]
@@ -494,8 +494,7 @@ def jac(t, y, p, J):
             db[3] += fi * (r[3 * i + 1] * dn2 - r[3 * i + 2] * dn1)
             db[4] += fi * (r[3 * i + 2] * dn0 - r[3 * i + 0] * dn2)
             db[5] += fi * (r[3 * i + 0] * dn1 - r[3 * i + 1] * dn0)
-            vjj = qd[j] + (w[(j + 1) % 3] * r[3 * i + ((j + 2) % 3)] - w[(j + 2) % 3] * r[3 * i + ((j + 1) % 3)])
-            dV[i, j] = (vjj - n[3 * i + j] * Ld[i]) * inv_l
+            dV[i, j] = (ws[_VJ + 3 * i + j] - n[3 * i + j] * Ld[i]) * inv_l
         for k in range(3):
             bbt[k] = R[3 * 0 + k] * db[0] + R[3 * 1 + k] * db[1] + R[3 * 2 + k] * db[2]
             bbt[3 + k] = R[3 * 0 + k] * db[3] + R[3 * 1 + k] * db[4] + R[3 * 2 + k] * db[5]

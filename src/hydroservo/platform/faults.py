@@ -57,6 +57,7 @@ from hydroservo.platform.scenarios import (
 )
 from hydroservo.simulation import layout as CL
 from hydroservo.simulation.channel import Channel
+from hydroservo.simulation.scenarios import output_grid
 
 #: display units of the metrics these scenarios add (for the CLI's table)
 FAULT_METRIC_UNITS = {
@@ -199,10 +200,6 @@ def _unique_designs(model: PlatformModel):
 # --- helpers ---------------------------------------------------------------------------------
 
 
-def _grid(t_end: float, rate: float) -> np.ndarray:
-    return np.linspace(0.0, t_end, max(int(round(t_end * rate)) + 1, 2))
-
-
 def _leg_index(value: float, field: str = "leg") -> int:
     if not (float(value).is_integer() and 1 <= value <= D.N_LEGS):
         raise InputError(field, value, f"must be a leg number 1 .. {D.N_LEGS}")
@@ -300,7 +297,7 @@ def _power_failure(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     model.hold(q0)
     y0 = model.equilibrium(q0)
     model.set_channel("pf_time", a["fail_time"])
-    return PlatformSetup(model, y0, t_end, _grid(t_end, a["rate"]), [a["fail_time"]] if a["fail_time"] > 0 else None,
+    return PlatformSetup(model, y0, t_end, output_grid(t_end, a["rate"]), [a["fail_time"]] if a["fail_time"] > 0 else None,
                          opts["rtol"], {"fail_time": a["fail_time"]})
 
 
@@ -370,7 +367,7 @@ def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     leg_command_table(model, k, [0.0, a["start"], t_bot, t_end + 1.0], [x_hold, x_hold, x_bot, x_bot])
     model.sine(q0, amp, a["frequency"], t0=t_sine, fade=1.0 / a["frequency"])
     y0 = model.equilibrium(q0)
-    return PlatformSetup(model, y0, t_end, _grid(t_end, a["rate"]), [a["start"], t_bot, t_sine], opts["rtol"],
+    return PlatformSetup(model, y0, t_end, output_grid(t_end, a["rate"]), [a["start"], t_bot, t_sine], opts["rtol"],
                          {"leg": k, "fault_time": a["start"], "bottom_time": t_bot, "sine_start": t_sine})
 
 
@@ -406,7 +403,7 @@ def _runaway(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     leg_command_table(model, k, [0.0, ts, ts + 1e-6, t_end + 1.0], [x_hold, x_hold, x_hold + sign * jump,
                                                                     x_hold + sign * jump])
     y0 = model.equilibrium(q0)
-    return PlatformSetup(model, y0, t_end, _grid(t_end, a["rate"]), [ts, ts + 1e-6], opts["rtol"],
+    return PlatformSetup(model, y0, t_end, output_grid(t_end, a["rate"]), [ts, ts + 1e-6], opts["rtol"],
                          {"leg": k, "fault_time": ts})
 
 

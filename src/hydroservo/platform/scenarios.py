@@ -23,7 +23,7 @@ from hydroservo.errors import InputError
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult, run_platform
 from hydroservo.platform.geometry import Platform
-from hydroservo.simulation.scenarios import convert_params
+from hydroservo.simulation.scenarios import convert_params, output_grid
 
 _AXIS_ALIASES = {"surge": "x", "longitudinal": "x", "sway": "y", "lateral": "y", "heave": "z", "vertical": "z"}
 
@@ -80,13 +80,9 @@ def platform_scenario(name: str, doc: str, params: list[Param], duration: Callab
     return deco
 
 
-def _grid(t_end: float, rate: float) -> np.ndarray:
-    return np.linspace(0.0, t_end, max(int(round(t_end * rate)) + 1, 2))
-
-
 def _setup(model: PlatformModel, q0, opts, rate, tstops=None, **info) -> PlatformSetup:
     y0 = model.equilibrium(q0)
-    return PlatformSetup(model, y0, opts["duration"], _grid(opts["duration"], rate), tstops, opts["rtol"], info)
+    return PlatformSetup(model, y0, opts["duration"], output_grid(opts["duration"], rate), tstops, opts["rtol"], info)
 
 
 def common_metrics(r: PlatformResult) -> dict:

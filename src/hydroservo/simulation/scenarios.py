@@ -85,7 +85,9 @@ def scenario(name: str, doc: str, params: list[Param], duration: Callable[[dict]
     return deco
 
 
-def _samples(t_end: float, rate: float) -> np.ndarray:
+def output_grid(t_end: float, rate: float) -> np.ndarray:
+    """Output times 0 .. t_end at ``rate`` samples per second (at least the two ends); shared by
+    the channel and platform scenarios."""
     n = int(round(t_end * rate)) + 1
     return np.linspace(0.0, t_end, max(n, 2))
 
@@ -137,7 +139,7 @@ class MassOrWeight(Param):
 
 
 def _setup(ch, y0, t_end, rate, opts, tstops=None, closed_loop=True, **info) -> RunSetup:
-    return RunSetup(ch, y0, t_end, _samples(t_end, rate), tstops, opts["rtol"], closed_loop, info)
+    return RunSetup(ch, y0, t_end, output_grid(t_end, rate), tstops, opts["rtol"], closed_loop, info)
 
 
 def _step_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:

@@ -243,3 +243,44 @@ def format_quantity(value_si: float, unit_si: str, system: str = "both", us: str
     if system == "us":
         return us_txt
     return f"{us_txt} [{si_txt}]"
+
+
+_CSV_HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[(.*)\])?\s*$")
+
+
+def csv_header(cells: list[str], columns: dict[str, tuple[str, str | None]], required, where: str,
+               cutoff: float = 0.6) -> dict[str, tuple[int, str, float]]:
+    """Parse a CSV header of ``name [unit]`` cells: ``{name: (column index, unit, factor to SI)}``.
+
+    ``columns`` maps each known name to ``(SI unit, default unit)``; a default of None means the
+    unit must be written.  Unknown names (with a suggestion), repeated names, missing units,
+    units of the wrong dimension and missing ``required`` columns are InputErrors naming the
+    line (``where``) and the column.  Shared by the data files (Ulrich's test data, flight CSV)."""
+    import difflib
+
+    cols: dict[str, tuple[int, str, float]] = {}
+    for j, cell in enumerate(cells):
+        m = _CSV_HEADER.match(cell)
+        if not m:
+            raise InputError(f"{where}: column {j + 1}", cell, "is not a column header of the form 'name [unit]'")
+        name, unit = m.group(1), (m.group(2) or "").strip()
+        if name not in columns:
+            close = difflib.get_close_matches(name, columns, n=1, cutoff=cutoff)
+            hint = f"did you mean '{close[0]}'? " if close else ""
+            raise InputError(f"{where}: column {j + 1}", name, f"is not a known column; {hint}expected: {', '.join(columns)}")
+        if name in cols:
+            raise InputError(f"{where}: column {j + 1}", name, "appears twice in the header")
+        si, default = columns[name]
+        unit = unit or (default or "")
+        if not unit:
+            raise InputError(f"{where}: column '{name}'", cell, f"needs its unit in brackets, e.g. '{name} [{si}]'")
+        try:
+            factor = parse(f"1 {unit}", si)
+        except InputError as exc:
+            raise InputError(f"{where}: column '{name}'", unit, f"unit {exc.expected}") from None
+        cols[name] = (j, unit, factor)
+    missing = [c for c in required if c not in cols]
+    if missing:
+        raise InputError(f"{where}: header", ",".join(cells),
+                         f"lacks the column(s) {', '.join(missing)}; required: {', '.join(required)}")
+    return cols

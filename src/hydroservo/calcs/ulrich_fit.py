@@ -38,7 +38,6 @@ leakage past the piston during a reading, additive gauge error of equal variance
 from __future__ import annotations
 
 import csv
-import difflib
 import io
 import math
 import re
@@ -62,9 +61,6 @@ COLUMNS: dict[str, tuple[str, str]] = {
 REQUIRED = ("oil_column_length", "pressure_drop", "compression")
 #: metadata keys accepted as "# key = quantity" comment lines
 METADATA = {"dead_length": "m"}
-
-_HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[(.*)\])?\s*$")
-
 
 # --------------------------------------------------------------------------
 # Model
@@ -137,32 +133,8 @@ def parse_ulrich_csv(text: str, source: str = "<data>") -> UlrichData:
         cells = next(csv.reader(io.StringIO(line)))
         if header is None:
             header, header_line = cells, lineno
-            for j, cell in enumerate(cells):
-                hm = _HEADER.match(cell)
-                if not hm:
-                    raise InputError(f"{source}: line {lineno}: column {j + 1}", cell,
-                                     "is not a column header of the form 'name [unit]'")
-                name, unit = hm.group(1), (hm.group(2) or "").strip()
-                if name not in COLUMNS:
-                    close = difflib.get_close_matches(name, COLUMNS, n=1, cutoff=0.6)
-                    hint = f"did you mean '{close[0]}'? " if close else ""
-                    raise InputError(f"{source}: line {lineno}: column {j + 1}", name,
-                                     f"is not a known column; {hint}expected: {', '.join(COLUMNS)}")
-                if name in cols:
-                    raise InputError(f"{source}: line {lineno}: column {j + 1}", name, "appears twice in the header")
-                si = COLUMNS[name][0]
-                if not unit:
-                    raise InputError(f"{source}: line {lineno}: column '{name}'", cell,
-                                     f"needs its unit in brackets, e.g. '{name} [{'mm' if si == 'm' else 'bar'}]'")
-                try:
-                    factor = units.parse(f"1 {unit}", si)
-                except InputError as exc:
-                    raise InputError(f"{source}: line {lineno}: column '{name}'", unit, f"unit {exc.expected}") from None
-                cols[name] = (j, unit, factor)
-            missing = [c for c in REQUIRED if c not in cols]
-            if missing:
-                raise InputError(f"{source}: line {lineno}: header", ",".join(header),
-                                 f"lacks the column(s) {', '.join(missing)}; required: {', '.join(REQUIRED)}")
+            cols = units.csv_header(cells, {k: (v[0], None) for k, v in COLUMNS.items()}, REQUIRED,
+                                    f"{source}: line {lineno}")
             continue
         rows.append((lineno, cells))
     if header is None:

@@ -47,7 +47,6 @@ COLUMNS: dict[str, tuple[str, str, str]] = {
     "wz": ("rad/s", "rad/s", "body angular rate about z (yaw rate)"),
 }
 REQUIRED = tuple(COLUMNS)
-_HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[(.*)\])?\s*$")
 
 
 @dataclass
@@ -148,29 +147,8 @@ def parse_flight_csv(text: str, source: str = "<csv>", axes: str | None = None) 
             rows.append((lineno, cells))
             continue
         header, header_line = cells, lineno
-        for j, cell in enumerate(cells):
-            m = _HEADER.match(cell)
-            if not m:
-                raise InputError(f"{source}: line {lineno}: column {j + 1}", cell,
-                                 "is not a column header of the form 'name' or 'name [unit]'")
-            name, unit = m.group(1), (m.group(2) or "").strip()
-            if name not in COLUMNS:
-                close = difflib.get_close_matches(name, COLUMNS, n=1, cutoff=0.5)
-                hint = f"did you mean '{close[0]}'? " if close else ""
-                raise InputError(f"{source}: line {lineno}: column {j + 1}", name,
-                                 f"is not a known column; {hint}expected: {', '.join(COLUMNS)}")
-            if name in cols:
-                raise InputError(f"{source}: line {lineno}: column {j + 1}", name, "appears twice in the header")
-            si, default, _ = COLUMNS[name]
-            try:
-                factor = units.parse(f"1 {unit or default}", si)
-            except InputError as exc:
-                raise InputError(f"{source}: line {lineno}: column '{name}'", unit, f"unit {exc.expected}") from None
-            cols[name] = (j, factor)
-        missing = [c for c in REQUIRED if c not in cols]
-        if missing:
-            raise InputError(f"{source}: line {lineno}: header", ",".join(header),
-                             f"lacks the column(s) {', '.join(missing)}; required: {', '.join(REQUIRED)}")
+        cols = {k: (j, factor) for k, (j, _, factor) in units.csv_header(
+            cells, {k: (v[0], v[1]) for k, v in COLUMNS.items()}, REQUIRED, f"{source}: line {lineno}", cutoff=0.5).items()}
     if header is None:
         raise InputError("input", source, "has no header line")
     if len(rows) < 2:

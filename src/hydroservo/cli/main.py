@@ -103,6 +103,15 @@ def validate(
         raise typer.Exit(1)
 
 
+# options shared by the simulation commands (channel and platform)
+SetsOption = Annotated[Optional[list[str]], typer.Option("--set", help="scenario parameter, name=value with units (repeatable)")]
+DurationOption = Annotated[Optional[str], typer.Option("--duration", help="simulated time, e.g. '2 s' (default: the scenario's)")]
+RtolOption = Annotated[float, typer.Option("--rtol", help="relative tolerance of the solver")]
+OutOption = Annotated[Optional[Path], typer.Option("--out", help="write the time histories (.parquet or .csv)")]
+PlotOption = Annotated[Optional[Path], typer.Option("--plot", help="write a figure (.png or .svg)")]
+MetricsJsonOption = Annotated[bool, typer.Option("--json", help="machine-readable metrics (SI)")]
+
+
 def _simulation_failed(exc, out_path) -> None:
     """A failed integration: keep what was computed (``--out``), say when, where and why, exit 3."""
     partial = exc.result
@@ -168,12 +177,12 @@ def _valve_steps(d, sets: dict, as_json: bool) -> None:
 def simulate(
     design: Annotated[Path, typer.Argument(help="design file (TOML)")],
     scenario: Annotated[str, typer.Option("--scenario", "-s", help="step, sine, chirp, reversal, runaway, cushion-drop, valve-steps")] = "step",
-    sets: Annotated[Optional[list[str]], typer.Option("--set", help="scenario parameter, name=value with units (repeatable)")] = None,
-    duration: Annotated[Optional[str], typer.Option("--duration", help="simulated time, e.g. '2 s'")] = None,
-    rtol: Annotated[float, typer.Option("--rtol", help="relative tolerance of the solver")] = 1e-6,
-    out_path: Annotated[Optional[Path], typer.Option("--out", help="write the time histories (.parquet or .csv)")] = None,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="write a figure (.png or .svg)")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="machine-readable metrics (SI)")] = False,
+    sets: SetsOption = None,
+    duration: DurationOption = None,
+    rtol: RtolOption = 1e-6,
+    out_path: OutOption = None,
+    plot: PlotOption = None,
+    as_json: MetricsJsonOption = False,
 ):
     """Simulate one servo-actuator channel of DESIGN in a scenario."""
     from hydroservo import units as u
@@ -1013,12 +1022,12 @@ def platform_loads(
 def platform_simulate(
     platform_file: Annotated[Path, typer.Argument(metavar="PLATFORM", help="platform file (TOML)")],
     scenario: Annotated[str, typer.Option("--scenario", "-s", help="hold, step, sine, heave-sine, chirp, ... (see docs/platform.md)")] = "heave-sine",
-    sets: Annotated[Optional[list[str]], typer.Option("--set", help="scenario parameter, name=value with units (repeatable)")] = None,
-    duration: Annotated[Optional[str], typer.Option("--duration", help="simulated time, e.g. '10 s'")] = None,
-    rtol: Annotated[float, typer.Option("--rtol", help="relative tolerance of the solver")] = 1e-6,
-    out_path: Annotated[Optional[Path], typer.Option("--out", help="write the time histories (.parquet or .csv)")] = None,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="write a figure (.png or .svg)")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="machine-readable metrics (SI)")] = False,
+    sets: SetsOption = None,
+    duration: DurationOption = None,
+    rtol: RtolOption = 1e-6,
+    out_path: OutOption = None,
+    plot: PlotOption = None,
+    as_json: MetricsJsonOption = False,
 ):
     """Simulate the coupled platform: rigid payload and six servo-actuator channels in one system."""
     from hydroservo import units as u

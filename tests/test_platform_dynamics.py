@@ -52,7 +52,7 @@ def test_equilibrium_holds_the_seed_jack_load(model, y_eq, p500):
     d = model.derivatives(y_eq)
     assert np.max(np.abs(d[:12])) < 1e-9
     ws_p = model.p.copy()
-    DM._forces(0.0, y_eq, ws_p, DM.workspace(ws_p, DM.WS_MAIN), np.empty(model.n_states), False)
+    DM.leg_forces(0.0, y_eq, ws_p, DM.workspace_array(ws_p, DM.WS_MAIN), np.empty(model.n_states), False)
     f = ws_p[D.PP_FORCE:D.PP_FORCE + 6]
     # each jack carries the static share the numpy statics give, 3,720 lb at neutral (seed §2.3.4)
     np.testing.assert_allclose(f, K.static_leg_forces(p500, y_eq[:6]), rtol=1e-6)
@@ -62,7 +62,7 @@ def test_equilibrium_holds_the_seed_jack_load(model, y_eq, p500):
 def test_leg_accelerations_match_numpy_kinematics(model, p500):
     rng = np.random.default_rng(3)
     p = model.p.copy()
-    ws = DM.workspace(p, DM.WS_CMD)
+    ws = DM.workspace_array(p, DM.WS_CMD)
     for _ in range(5):
         q = rng.uniform(-1, 1, 6) * [0.2, 0.2, 0.2, 0.15, 0.15, 0.15]
         qd = rng.uniform(-1, 1, 6) * 0.5
@@ -79,7 +79,7 @@ def test_body_acceleration_satisfies_newton_euler_about_the_cg(model):
     I_w alpha + w x I_w w = M_c, written independently about the cg with numpy."""
     rng = np.random.default_rng(5)
     p = model.p.copy()
-    ws = DM.workspace(p, DM.WS_MAIN)
+    ws = DM.workspace_array(p, DM.WS_MAIN)
     m = p[D.PP_MASS]
     cg = p[D.PP_CG:D.PP_CG + 3]
     ib = p[D.PP_INERTIA:D.PP_INERTIA + 9].reshape(3, 3)

@@ -291,3 +291,64 @@ def test_metering_orifice_closed_form():
     a0 = 10e-4 * 0.05 / (0.7 * math.sqrt(2 * p1 / 870))
     assert out["safety.cap_pressure"] == pytest.approx(p1)
     assert out["safety.metering_orifice_area"] == pytest.approx(a0)
+
+
+@pytest.mark.parametrize("command", ["sine-fade", "chirp", "table", "open-loop"])
+@pytest.mark.parametrize("path", [S500, IND], ids=lambda p: p.stem)
+def test_analytic_dfdt_matches_finite_differences(path, command):
+    """df/dt of the channel (command rate, acceleration and jerk chained through the demand,
+    lead and valve play or spool; the force table's slope) equals a central difference of
+    the whole right-hand side in time, in every row."""
+    ch = Channel.from_design(load_design(path))
+    ch.set("lead_tz", 0.01)
+    ch.set("lead_tp", 0.002)
+    ch.set("kacc", 0.004)
+    ch.set("k3", 0.8)
+    if path == S500:
+        ch.set("hysteresis", 0.02)  # play operator: the command enters through the play state
+    stroke = ch.get("stroke")
+    if command == "table":
+        ts = np.linspace(0.0, 1.0, 11)
+        ch.set_table("cmd", ts, 0.5 * stroke + 0.01 * stroke * np.sin(3.0 * ts))
+        ch.set("cmd_type", L.CMD_TABLE)
+        ch.set_table("force", np.linspace(0.0, 1.0, 5), np.array([0.0, 500.0, -300.0, 200.0, 0.0]))
+    else:
+        ch.set("cmd_type", L.CMD_CHIRP if command == "chirp" else L.CMD_SINE)
+        ch.set("cmd_offset", 0.0 if command == "open-loop" else 0.5 * stroke)
+        ch.set("cmd_amplitude", 0.3 if command == "open-loop" else 0.05 * stroke)
+        ch.set("cmd_f0", 2.0)
+        ch.set("cmd_f1", 12.0)
+        ch.set("cmd_duration", 1.0)
+        ch.set("cmd_fade", 0.5 if command == "sine-fade" else 0.0)
+        if command == "open-loop":
+            ch.set("control_mode", L.CTRL_OPEN_LOOP)
+    y0 = equilibrium(ch, 0.5 * stroke)
+    rng = np.random.default_rng(3)
+    for t in rng.uniform(0.05, 0.95, 25):
+        y = y0.copy()
+        y[L.Y_LEAD] = rng.normal(0, 0.05)
+        y[L.Y_HYST] = rng.normal(0, 0.05)
+        ft = np.empty(L.N_STATES)
+        M.dfdt_full(t, y, ch.p, ft)
+        h = 1e-6
+        fp, fm = np.empty(L.N_STATES), np.empty(L.N_STATES)
+        M.evaluate(t + h, y, ch.p, fp, fp, False)
+        M.evaluate(t - h, y, ch.p, fm, fm, False)
+        fd = (fp - fm) / (2 * h)
+        scale = np.abs(fd).max() + 1e-300
+        assert np.max(np.abs(ft - fd)) / scale < 1e-5
+
+
+def test_table_interpolation_is_numpys():
+    """The allocation-free table lookup of the compiled model agrees with np.interp (held at
+    the ends), including the rows themselves and times outside the table."""
+    ts = np.array([0.0, 0.1, 0.25, 0.7, 1.0])
+    vs = np.array([1.0, -2.0, 0.5, 3.0, 3.5])
+    ch = Channel.from_design(load_design(IND))
+    ch.set_table("force", ts, vs)
+    p = ch.p
+    for t in [-1.0, 0.0, 0.05, 0.1, 0.2, 0.25, 0.69, 0.7, 0.99, 1.0, 2.0]:
+        got = M.table_lookup(t, p, L.P_N_FORCE_TABLE, L.P_FORCE_TABLE_T, L.P_FORCE_TABLE_F)
+        assert got == pytest.approx(np.interp(t, ts, vs), abs=1e-15)
+    p[L.P_N_FORCE_TABLE] = 0
+    assert M.table_lookup(0.5, p, L.P_N_FORCE_TABLE, L.P_FORCE_TABLE_T, L.P_FORCE_TABLE_F) == 0.0

@@ -53,10 +53,8 @@ from hydroservo.design import load_design
 from hydroservo.simulation import channel_model as M
 from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
-from hydroservo.simulation.run import run_channel, solver_inputs, tolerances
+from hydroservo.simulation.run import run_channel, solve_channel, tolerances
 from hydroservo.simulation.scenarios import SCENARIOS
-from hydroservo.simulation.solver import solve
-from hydroservo.simulation.solver_types import continue_at_event
 
 
 @dataclass(frozen=True)
@@ -176,19 +174,8 @@ def _prepare(case: BenchCase, quick: bool = False, channel: Channel | None = Non
 
 
 def _solve_setup(st, rtol: float, max_steps: int = 2_000_000):
-    """``solve()`` on a prepared channel with the arguments :func:`run_channel` uses; (result, wall)."""
-    ch = st.channel
-    active, p = solver_inputs(ch, st.y0)
-    autonomous = int(ch.get("cmd_type")) in (L.CMD_CONST, L.CMD_STEP) and ch.get("n_force_table") == 0
-    tstops = st.tstops
-    pf = ch.get("pf_time")
-    if 0 < pf < st.t_end and (tstops is None or pf not in list(tstops)):
-        tstops = sorted(set(list(tstops or []) + [pf]))
-    t0 = time.perf_counter()
-    res = solve(M.rhs, M.jac, 0.0, st.t_end, st.y0[active], p, t_eval=st.t_eval, rtol=rtol,
-                atol=tolerances(ch, rtol)[active], tstops=tstops, events=M.events, n_events=M.N_EVENTS,
-                handler=continue_at_event, max_steps=max_steps, autonomous=autonomous)
-    return res, time.perf_counter() - t0, active, p, tstops
+    """``solve()`` on a prepared channel exactly as :func:`run_channel` calls it; (result, wall, active, p, tstops)."""
+    return solve_channel(st.channel, st.y0, st.t_end, st.t_eval, rtol=rtol, tstops=st.tstops, max_steps=max_steps)
 
 
 def solver_metrics(res, wall: float, t_end: float) -> dict:

@@ -535,7 +535,7 @@ def leg_loads(model: PlatformModel, q, qd=None, qdd=None) -> np.ndarray:
     qd = np.zeros(6) if qd is None else np.ascontiguousarray(qd, dtype=float)
     qdd = np.zeros(6) if qdd is None else np.asarray(qdd, dtype=float)
     p = model.p.copy()
-    ws = DM.workspace(p, DM.WS_MAIN)
+    ws = DM.workspace_array(p, DM.WS_MAIN)
     DM.leg_geometry(q, qd, p, ws)
     free = np.empty(6)
     C = np.empty(36)

@@ -36,7 +36,12 @@ from hydroservo.simulation import channel_model as CM
 from hydroservo.simulation import layout as CL
 from hydroservo.simulation.solver_types import dfdt_function, events_function, jac_function, rhs_function
 
-_jit = nb.njit(cache=True, error_model="numpy")
+# The model functions allocate nothing: compiled without numba's reference-counting runtime
+# (solver_types: allocation_free), their array views cost nothing.  `outputs` allocates.
+_jit = nb.njit(cache=True, error_model="numpy", _nrt=False)
+_jit_alloc = nb.njit(cache=True, error_model="numpy")
+# helpers that return a view of p are inlined (without the runtime a view cannot be returned)
+_jit_view = nb.njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 
 NB = D.N_BODY
 CS = D.CHAN_SIZE
@@ -74,8 +79,14 @@ _VJ = 500   # geometry: upper-joint velocities v + w x r_i (18)
 WS_MAIN, WS_CMD, WS_FD, WS_JAC = 0, 1, 2, 3
 
 
-@_jit
+@_jit_view
 def workspace(p, k):
+    o = D.PP_SCRATCH + k * D.WS_SIZE
+    return p[o:o + D.WS_SIZE]
+
+
+def workspace_array(p: np.ndarray, k: int) -> np.ndarray:
+    """:func:`workspace` for Python callers (the compiled one is inlined, view-returning)."""
     o = D.PP_SCRATCH + k * D.WS_SIZE
     return p[o:o + D.WS_SIZE]
 
@@ -195,7 +206,7 @@ def pose_command(t, p, qc, qdc, qddc):
             qdc[k] = d00 * p0 + d10 * v0 + d01 * p1 + d11 * v1
             qddc[k] = tab[D.TABLE_COLS * (j) + 13 + k] + f * (tab[D.TABLE_COLS * (j + 1) + 13 + k] - tab[D.TABLE_COLS * (j) + 13 + k])
         return
-    s, ds, dds = CM.waveform(t, kind, 0.0, 1.0, p[D.PP_CMD_T0], p[D.PP_CMD_F0], p[D.PP_CMD_F1],
+    s, ds, dds, _ = CM.waveform(t, kind, 0.0, 1.0, p[D.PP_CMD_T0], p[D.PP_CMD_F0], p[D.PP_CMD_F1],
                              p[D.PP_CMD_DURATION], p[D.PP_CMD_FADE])
     for k in range(6):
         a = p[D.PP_CMD_AMP + k]
@@ -311,7 +322,7 @@ def _euler_acc(E, acc, ar, qdd):
     qdd[5] = x2 - E[3 * 2 + 0] * dr
 
 
-@_jit
+@_jit_view
 def _leg_state(i, y, p, ws, nh):
     """The channel block of leg i with its full state filled in from the platform state (leg
     lengths and rates from the geometry in ws)."""
@@ -335,7 +346,7 @@ def _leg_commands(t, p):
     kind = int(p[D.PP_CMD_KIND])
     if p[D.PP_CHEB_ON] > 0.5 and kind != D.PCMD_TABLE and kind != D.PCMD_CONST:
         # along the line q0 + amp s(t): L(s), dL/dt = L'(s) s', d2L/dt2 = L''(s) s'^2 + L'(s) s''
-        s, ds, dds = CM.waveform(t, kind, 0.0, 1.0, p[D.PP_CMD_T0], p[D.PP_CMD_F0], p[D.PP_CMD_F1],
+        s, ds, dds, _ = CM.waveform(t, kind, 0.0, 1.0, p[D.PP_CMD_T0], p[D.PP_CMD_F0], p[D.PP_CMD_F1],
                                  p[D.PP_CMD_DURATION], p[D.PP_CMD_FADE])
         nc = int(p[D.PP_CHEB_ON])   # number of terms in use
         c = p[D.PP_CHEB:D.PP_CHEB + 3 * D.N_LEGS * (D.CHEB_DEG + 1)]   # row k: 18 coefficients of T_k
@@ -375,7 +386,7 @@ def _leg_commands(t, p):
         p[D.PP_CMD_CACHED] = 1.0  # a constant pose command: the legs' commands never change
 
 
-@_jit
+@_jit_view
 def _forces(t, y, p, ws, dydt, want_d):
     """Geometry of y into ws, each leg's channel evaluated: leg forces into p[force] and (if
     want_d) the hydraulic rates into dydt."""
@@ -395,7 +406,7 @@ def _forces(t, y, p, ws, dydt, want_d):
     return F
 
 
-@rhs_function
+@rhs_function(allocation_free=True)
 def rhs(t, y, p, dydt):
     """The coupled platform in the solver's signature."""
     ws = workspace(p, WS_MAIN)
@@ -414,6 +425,12 @@ def rhs(t, y, p, dydt):
         p[D.PP_LAST_Y + k] = y[k]
 
 
+@_jit_alloc
+def leg_forces(t, y, p, ws, dydt, want_d):
+    """:func:`_forces` callable from Python: the view of p that holds the six leg forces."""
+    return _forces(t, y, p, ws, dydt, want_d)
+
+
 @_jit
 def _at_last_point(t, y, p):
     """Whether the last rhs call was at exactly (t, y): its leg forces, commands and geometry
@@ -427,7 +444,7 @@ def _at_last_point(t, y, p):
     return True
 
 
-@jac_function
+@jac_function(allocation_free=True)
 def jac(t, y, p, J):
     """Jacobian of :func:`rhs`: the channels' analytic Jacobians (channel_model.jacobian)
     chained through the leg kinematics, the body's response to the leg forces (solved), and
@@ -443,7 +460,8 @@ def jac(t, y, p, J):
     else:
         F0 = _forces(t, y, p, ws, J[0], False)
     F = wj[_F:_F + 6]
-    F[:] = F0
+    for k in range(6):
+        F[k] = F0[k]  # an array-to-array slice copy would allocate
     n = ws[_n:_n + 18]
     r = ws[_r:_r + 18]
     E = ws[_E:_E + 9]
@@ -505,8 +523,9 @@ def jac(t, y, p, J):
     for j in range(3, 12):
         if 6 <= j < 9:
             continue  # the body equations do not depend on the translational velocity (forces held)
-        qq[:] = q
-        qv[:] = qd
+        for k in range(6):
+            qq[k] = q[k]
+            qv[k] = qd[k]
         if j < 6:
             h = 1e-7 * max(1.0, abs(q[j]))
             qq[j] += h
@@ -518,7 +537,8 @@ def jac(t, y, p, J):
             h = 1e-7 * max(1.0, abs(qd[j - 6]))
             qv[j - 6] += h
             if j == 9:
-                wf[:_W] = ws[:_W]
+                for k in range(_W):
+                    wf[k] = ws[k]
             euler_rates(qq, qv, wf[_E:_E + 9], wf[_W:_W + 3], wf[_AR:_AR + 3])
         body_acceleration(qq, qv, F, p, wf, qdd2, wj[_C:_C + 36], False)
         for k in range(6):
@@ -574,7 +594,7 @@ def jac(t, y, p, J):
         J[k, 6 + k] = 1.0
 
 
-@dfdt_function
+@dfdt_function(allocation_free=True)
 def dfdt(t, y, p, ft):
     """df/dt of :func:`rhs`: time enters only through the pose command, which acts on each
     leg's controller, so only the legs' hydraulic rows change (the leg forces, and with them
@@ -609,7 +629,7 @@ def dfdt(t, y, p, ft):
     p[D.PP_LAST_N] = 0.0   # the channel blocks now hold t + dt: the next Jacobian recomputes
 
 
-@events_function
+@events_function(allocation_free=True)
 def events(t, y, p, g):
     """The channel model's switching functions for each leg (cushion entries, end stops,
     spool limits, lap edges), on the leg positions the pose gives."""
@@ -629,7 +649,7 @@ def events(t, y, p, g):
                 gi[k] = 0.0
 
 
-@_jit
+@_jit_alloc
 def outputs(t_arr, y_arr, n_valid, p, aux_out):
     """Diagnostics at each valid output row (dynamics_layout.AUX_NAMES, then per leg)."""
     nh = int(p[D.PP_NH])

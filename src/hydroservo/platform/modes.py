@@ -138,9 +138,9 @@ def stiffness_modes(model: PlatformModel, q0=None) -> tuple[list[Mode], dict]:
     p = model.p.copy()
     q = np.ascontiguousarray(y0[:6])
     qd = np.zeros(6)
-    ws = DM.workspace(p, DM.WS_MAIN)
+    ws = DM.workspace_array(p, DM.WS_MAIN)
     F = np.empty(6)
-    DM._forces(0.0, np.ascontiguousarray(y0), p, ws, np.empty(model.n_states), False)
+    DM.leg_forces(0.0, np.ascontiguousarray(y0), p, ws, np.empty(model.n_states), False)
     F[:] = p[D.PP_FORCE:D.PP_FORCE + 6]
     qdd0 = np.empty(6)
     c_flat = np.empty(36)
@@ -150,7 +150,7 @@ def stiffness_modes(model: PlatformModel, q0=None) -> tuple[list[Mode], dict]:
     lengths = ws[DM._L:DM._L + 6].copy()
     G = K.pose_jacobian(model.platform, q)                   # B^T: dL = G dq
     MA = np.empty((6, 6))                                    # M^-1 A: geometric stiffness, forces held
-    wf = DM.workspace(p, DM.WS_FD)
+    wf = DM.workspace_array(p, DM.WS_FD)
     qdd = np.empty(6)
     for j in range(6):
         h = 1e-6 * max(1.0, abs(q[j]))

@@ -39,9 +39,12 @@ from hydroservo.calcs import cushions as _cushions
 from hydroservo.calcs import valve as _valve
 from hydroservo.fluids import bulk_modulus as _bulk
 from hydroservo.simulation import layout as L
-from hydroservo.simulation.solver_types import events_function, jac_function, rhs_function
+from hydroservo.simulation.solver_types import dfdt_function, events_function, jac_function, rhs_function
 
-_jit = nb.njit(cache=True, error_model="numpy")
+# The model functions allocate nothing: compiled without numba's reference-counting runtime
+# (solver_types: allocation_free), their array views cost nothing.  `outputs` allocates.
+_jit = nb.njit(cache=True, error_model="numpy", _nrt=False)
+_jit_alloc = nb.njit(cache=True, error_model="numpy")
 
 # The component relations of the design calculations, compiled for the simulator.
 edge_opening = _jit(_valve.edge_opening)
@@ -101,23 +104,52 @@ def d_play_rate(e, hw):
     return 1.0
 
 
-@_jit
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def table_row(t, p, off_t, n):
+    """Index j of the table row with ts[j] <= t < ts[j+1] (clamped to 0 .. n-2), ts stored in
+    p[off_t:off_t + n]: a binary search on p itself (no array view, no allocation)."""
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if p[off_t + mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def table_interp(t, p, off_t, off_v, n):
+    """Linear interpolation in a table of n >= 1 rows stored in p (held at the ends, as
+    np.interp) and the slope of the row's segment (0 beyond the ends)."""
+    if n == 1 or t <= p[off_t]:
+        return p[off_v], 0.0
+    if t >= p[off_t + n - 1]:
+        return p[off_v + n - 1], 0.0
+    j = table_row(t, p, off_t, n)
+    t0, t1 = p[off_t + j], p[off_t + j + 1]
+    v0, v1 = p[off_v + j], p[off_v + j + 1]
+    slope = (v1 - v0) / (t1 - t0)
+    return v0 + slope * (t - t0), slope
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def table_lookup(t, p, off_n, off_t, off_v):
-    """Linear interpolation in a table stored in p (held at the ends)."""
+    """Linear interpolation in a table stored in p (held at the ends; 0 for an empty table)."""
     n = int(p[off_n])
     if n <= 0:
         return 0.0
-    ts = p[off_t:off_t + n]
-    vs = p[off_v:off_v + n]
-    return np.interp(t, ts, vs)
+    return table_interp(t, p, off_t, off_v, n)[0]
 
 
-@_jit
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def waveform(t, kind, x0, a, t0, f0, f1, duration, fade):
-    """Value, rate and acceleration of a command waveform: constant, step at t0, ramp over
-    ``duration``, sine at f0 or linear chirp f0 -> f1 over ``duration`` (with an optional
-    cosine fade-in over ``fade`` seconds, the faded sines of the acceptance tests)."""
-    val, der, acc = x0, 0.0, 0.0
+    """Value and first three time derivatives of a command waveform: constant, step at t0,
+    ramp over ``duration``, sine at f0 or linear chirp f0 -> f1 over ``duration`` (with an
+    optional cosine fade-in over ``fade`` seconds, the faded sines of the acceptance tests).
+    The third derivative (jerk) is the command's contribution to df/dt of the acceleration
+    feed-forward (:func:`dfdt_full`)."""
+    val, der, acc, jerk = x0, 0.0, 0.0, 0.0
     if kind == L.CMD_STEP:
         if t >= t0:
             val = x0 + a
@@ -140,44 +172,59 @@ def waveform(t, kind, x0, a, t0, f0, f1, duration, fade):
                 ph = 2.0 * math.pi * (f0 * tau + 0.5 * k * tau * tau)
                 dph = 2.0 * math.pi * (f0 + k * tau)
                 ddph = 2.0 * math.pi * k
-            env, denv, ddenv = 1.0, 0.0, 0.0
+            env, denv, ddenv, d3env = 1.0, 0.0, 0.0, 0.0
             if fade > 0.0 and tau < fade:
                 wf = math.pi / fade
-                env = 0.5 * (1.0 - math.cos(wf * tau))
-                denv = 0.5 * wf * math.sin(wf * tau)
-                ddenv = 0.5 * wf * wf * math.cos(wf * tau)
+                sf, cf = math.sin(wf * tau), math.cos(wf * tau)
+                env = 0.5 * (1.0 - cf)
+                denv = 0.5 * wf * sf
+                ddenv = 0.5 * wf * wf * cf
+                d3env = -0.5 * wf * wf * wf * sf
+            # sin(ph) and its derivatives (the phase is at most quadratic in time)
             s, c = math.sin(ph), math.cos(ph)
+            ds = c * dph
+            dds = c * ddph - s * dph * dph
+            d3s = -c * dph * dph * dph - 3.0 * s * dph * ddph
             val = x0 + a * env * s
-            der = a * (denv * s + env * c * dph)
-            acc = a * (ddenv * s + 2.0 * denv * c * dph + env * (c * ddph - s * dph * dph))
-    return val, der, acc
+            der = a * (denv * s + env * ds)
+            acc = a * (ddenv * s + 2.0 * denv * ds + env * dds)
+            jerk = a * (d3env * s + 3.0 * ddenv * ds + 3.0 * denv * dds + env * d3s)
+    return val, der, acc, jerk
 
 
-@_jit
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def command(t, p):
-    """Command value and its first and second time derivatives at time t."""
+    """Command value and its first three time derivatives at time t (the tabulated command
+    is piecewise linear: its rate is the row's slope, higher derivatives zero; the external
+    command's values are written by the coupling model, constant to the channel)."""
     kind = int(p[L.P_CMD_TYPE])
     if kind == L.CMD_EXTERNAL:
-        return p[L.P_CMD_OFFSET], p[L.P_CMD_EXT_VEL], p[L.P_CMD_EXT_ACC]
+        return p[L.P_CMD_OFFSET], p[L.P_CMD_EXT_VEL], p[L.P_CMD_EXT_ACC], 0.0
     if kind == L.CMD_TABLE:
         n = int(p[L.P_N_CMD_TABLE])
-        ts = p[L.P_CMD_TABLE_T:L.P_CMD_TABLE_T + n]
-        xs = p[L.P_CMD_TABLE_X:L.P_CMD_TABLE_X + n]
-        val = np.interp(t, ts, xs)
-        der = 0.0
-        if n > 1:
-            j = np.searchsorted(ts, t) - 1
-            if j < 0:
-                j = 0
-            if j > n - 2:
-                j = n - 2
-            der = (xs[j + 1] - xs[j]) / (ts[j + 1] - ts[j])
-        return val, der, 0.0
+        if n <= 0:
+            return 0.0, 0.0, 0.0, 0.0
+        val, der = table_interp(t, p, L.P_CMD_TABLE_T, L.P_CMD_TABLE_X, n)
+        return val, der, 0.0, 0.0
     return waveform(t, kind, p[L.P_CMD_OFFSET], p[L.P_CMD_AMPLITUDE], p[L.P_CMD_T0], p[L.P_CMD_F0],
                     p[L.P_CMD_F1], p[L.P_CMD_DURATION], p[L.P_CMD_FADE])
 
 
-@_jit
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def demand(cmd0, cmd1, cmd2, x, p1l, p2l, p):
+    """The controller's valve demand (seed 000 §6.7) as a fraction of rated current: position
+    loop with velocity (K3) and acceleration feed-forward and the force feedback computed from
+    the port pressure transducers (§1.3), scaled by the valve's no-load velocity gain; in
+    open loop the command itself."""
+    if int(p[L.P_CONTROL_MODE]) == L.CTRL_POSITION:
+        f_hyd_meas = p1l * p[L.P_AREA_CAP] - p2l * p[L.P_AREA_ROD]
+        vel = (p[L.P_KV] * (cmd0 - x) + p[L.P_K3] * cmd1 + p[L.P_KACC] * cmd2
+               + p[L.P_KFORCE] * (f_hyd_meas - p[L.P_FORCE_REF]))
+        return vel / p[L.P_VALVE_VELOCITY_GAIN]
+    return cmd0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def cushion_coefficient(penetration, p, off_n, off_seg):
     """Orifice coefficient (Cd A sqrt(2/rho)) of the chamber-to-port passage of one end.
 
@@ -223,15 +270,8 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     a1c, a2c = p[L.P_AREA_CAP_CUSHION], p[L.P_AREA_ROD_CUSHION]
 
     # --- command and controller (seed 000 §6.7) --------------------------------
-    cmd0, cmd1, cmd2 = command(t, p)
-    # force computed from the pressure transducers at the ports (seed 000 §1.3)
-    f_hyd_meas = p1l * a1 - p2l * a2
-    if int(p[L.P_CONTROL_MODE]) == L.CTRL_POSITION:
-        vel = (p[L.P_KV] * (cmd0 - x) + p[L.P_K3] * cmd1 + p[L.P_KACC] * cmd2
-               + p[L.P_KFORCE] * (f_hyd_meas - p[L.P_FORCE_REF]))
-        u = vel / p[L.P_VALVE_VELOCITY_GAIN]  # spool fraction demanded
-    else:
-        u = cmd0  # open loop: the command is the current as a fraction of rated
+    cmd0, cmd1, cmd2, _ = command(t, p)
+    u = demand(cmd0, cmd1, cmd2, x, p1l, p2l, p)
     tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
     lead = y[L.Y_LEAD]
     if tp > 0.0:
@@ -299,12 +339,12 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     q_int = p[L.P_LEAK_INT] * (p1 - p2)
     q_e1 = p[L.P_LEAK_EXT_CAP] * (p1 - pr)
     q_e2 = p[L.P_LEAK_EXT_ROD] * (p2 - pr)
-    prel = p[L.P_RELIEF_PRESSURE]
-    q_rel1 = p[L.P_RELIEF_COEF] * softplus(p1 - prel, band)
-    q_rel2 = p[L.P_RELIEF_COEF] * softplus(p2 - prel, band)
-    crack = p[L.P_ANTICAV_CRACK]
-    q_ac1 = p[L.P_ANTICAV_COEF] * softplus(pr - crack - p1l, band)
-    q_ac2 = p[L.P_ANTICAV_COEF] * softplus(pr - crack - p2l, band)
+    prel, crel = p[L.P_RELIEF_PRESSURE], p[L.P_RELIEF_COEF]
+    q_rel1 = crel * softplus(p1 - prel, band) if crel > 0.0 else 0.0
+    q_rel2 = crel * softplus(p2 - prel, band) if crel > 0.0 else 0.0
+    crack, cac = p[L.P_ANTICAV_CRACK], p[L.P_ANTICAV_COEF]
+    q_ac1 = cac * softplus(pr - crack - p1l, band) if cac > 0.0 else 0.0
+    q_ac2 = cac * softplus(pr - crack - p2l, band) if cac > 0.0 else 0.0
 
     # --- chamber and node volumes, bulk modulus --------------------------------
     xc = min(max(x, 0.0), stroke)
@@ -328,7 +368,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     # --- forces ---------------------------------------------------------------------
     f_hyd = p1 * a1c + p1l * (a1 - a1c) - p2 * a2c - p2l * (a2 - a2c)
     fc, fs, vs, bv = p[L.P_COULOMB], p[L.P_STICTION], p[L.P_STRIBECK_VELOCITY], p[L.P_VISCOUS]
-    g_v = fc + (fs - fc) * math.exp(-(v / vs) ** 2) if vs > 0.0 else fc
+    g_v = fc + (fs - fc) * math.exp(-(v / vs) ** 2) if (vs > 0.0 and fs != fc) else fc
     z = y[L.Y_Z]
     if int(p[L.P_FRICTION_MODEL]) == L.FRICTION_LUGRE and g_v > 0.0:
         s0, s1 = p[L.P_LUGRE_SIGMA0], p[L.P_LUGRE_SIGMA1]
@@ -336,7 +376,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
         f_fric = s0 * z + s1 * dz + bv * v
     else:
         dz = 0.0
-        f_fric = g_v * math.tanh(v / p[L.P_FRICTION_VEL_EPS]) + bv * v
+        f_fric = (g_v * math.tanh(v / p[L.P_FRICTION_VEL_EPS]) if g_v != 0.0 else 0.0) + bv * v
     f_stop = 0.0
     ks, cs = p[L.P_STOP_STIFFNESS], p[L.P_STOP_DAMPING]
     if x < 0.0:
@@ -412,17 +452,18 @@ def evaluate(t, y, p, dydt, aux, want_aux):
         aux[L.A_OIL_MASS] = r1 * v1 + r2 * v2 + r1l * v1l + r2l * v2l
 
 
-@_jit
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _expand(ya, p):
-    """Full state (scratch in p) from the active states; inactive ones keep their constant values."""
+    """Full state (scratch in p) from the active states; inactive ones keep their constant values.
+    Inlined: as a called function returning a view it cost ~60 ns per rhs call (the view's
+    reference counting), a fifth of the right-hand side."""
     n = int(p[L.P_N_ACTIVE])
-    yf = p[L.P_Y_FULL:L.P_Y_FULL + L.N_STATES]
     for i in range(n):
-        yf[int(p[L.P_ACTIVE + i])] = ya[i]
-    return yf
+        p[L.P_Y_FULL + int(p[L.P_ACTIVE + i])] = ya[i]
+    return p[L.P_Y_FULL:L.P_Y_FULL + L.N_STATES]
 
 
-@rhs_function
+@rhs_function(allocation_free=True)
 def rhs(t, y, p, dydt):
     """The channel's right-hand side in the solver's signature, on the active states only.
 
@@ -434,7 +475,7 @@ def rhs(t, y, p, dydt):
     df = p[L.P_D_FULL:L.P_D_FULL + L.N_STATES]
     evaluate(t, yf, p, df, df, False)
     for i in range(int(p[L.P_N_ACTIVE])):
-        dydt[i] = df[int(p[L.P_ACTIVE + i])]
+        dydt[i] = p[L.P_D_FULL + int(p[L.P_ACTIVE + i])]
 
 
 N_EVENTS = 10
@@ -459,13 +500,13 @@ def _events_full(t, y, p, g):
     g[9] = xv - p[L.P_LAP_BT]
 
 
-@events_function
+@events_function(allocation_free=True)
 def events(t, y, p, g):
     """The switching functions in the solver's signature (active states)."""
     _events_full(t, _expand(y, p), p, g)
 
 
-@_jit
+@_jit_alloc
 def outputs(t_arr, y_arr, n_valid, p, aux_out):
     """Evaluate the diagnostics at each valid output row."""
     n = y_arr.shape[1]
@@ -546,17 +587,13 @@ def jacobian(t, y, p, J):
 
     # controller: u(x, p1l, p2l), lead, current limit
     du_x = du_p1l = du_p2l = 0.0
-    cmd0, cmd1, cmd2 = command(t, p)
+    cmd0, cmd1, cmd2, _ = command(t, p)
+    u = demand(cmd0, cmd1, cmd2, x, p1l, p2l, p)
     if int(p[L.P_CONTROL_MODE]) == L.CTRL_POSITION:
         vg = p[L.P_VALVE_VELOCITY_GAIN]
-        f_meas = p1l * a1 - p2l * a2
-        u = (p[L.P_KV] * (cmd0 - x) + p[L.P_K3] * cmd1 + p[L.P_KACC] * cmd2
-             + p[L.P_KFORCE] * (f_meas - p[L.P_FORCE_REF])) / vg
         du_x = -p[L.P_KV] / vg
         du_p1l = p[L.P_KFORCE] * a1 / vg
         du_p2l = -p[L.P_KFORCE] * a2 / vg
-    else:
-        u = cmd0
     tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
     lead = y[LEAD]
     if tp > 0.0:
@@ -751,7 +788,7 @@ def jacobian(t, y, p, J):
     mass = p[L.P_MASS]
     J[X, V] = 1.0
     fc, fs, vs, bv = p[L.P_COULOMB], p[L.P_STICTION], p[L.P_STRIBECK_VELOCITY], p[L.P_VISCOUS]
-    if vs > 0.0:
+    if vs > 0.0 and fs != fc:
         ex = math.exp(-(v / vs) ** 2)
         g_v = fc + (fs - fc) * ex
         dg = (fs - fc) * ex * (-2.0 * v / (vs * vs))
@@ -771,7 +808,7 @@ def jacobian(t, y, p, J):
         ffr_z = s0 + s1 * dz_z
     else:
         eps = p[L.P_FRICTION_VEL_EPS]
-        th_v = math.tanh(v / eps)
+        th_v = math.tanh(v / eps) if g_v != 0.0 or dg != 0.0 else 0.0
         ffr_v = dg * th_v + g_v * (1.0 - th_v * th_v) / eps + bv
     ks, cs = p[L.P_STOP_STIFFNESS], p[L.P_STOP_DAMPING]
     fst_x = fst_v = 0.0
@@ -829,7 +866,7 @@ def jacobian(t, y, p, J):
     J[MOUT, XV] = r1l * qat_xv + r2l * qbt_xv
 
 
-@jac_function
+@jac_function(allocation_free=True)
 def jac(t, y, p, J):
     """The channel's analytic Jacobian in the solver's signature (active rows and columns)."""
     yf = _expand(y, p)
@@ -842,3 +879,62 @@ def jac(t, y, p, J):
         ii = int(p[L.P_ACTIVE + i])
         for j in range(na):
             J[i, j] = jf[ii, int(p[L.P_ACTIVE + j])]
+
+
+# --- explicit time dependence ---------------------------------------------------------
+# Time enters the channel only through the command (and a tabulated external force): df/dt
+# is the controller's response to the command's rate, so the solver needs no extra
+# right-hand side per step for it (a forward difference of the whole rhs costs one).
+
+
+@_jit
+def dfdt_full(t, y, p, ft):
+    """df/dt of :func:`evaluate` at fixed state, into ft (full state).
+
+    The command's rate, acceleration and jerk (:func:`command`) give the demand's rate, which is
+    chained analytically through the lead, current limit and valve play or spool (the terms
+    of :func:`jacobian`); the external-force table's slope (forward difference) enters the
+    piston row.  The power-failure switch and step commands are discontinuities the solver
+    stops at, not rates."""
+    for k in range(L.N_STATES):
+        ft[k] = 0.0
+    c0, c1, c2, c3 = command(t, p)
+    x, p1l, p2l = y[L.Y_X], y[L.Y_P1L], y[L.Y_P2L]
+    u = demand(c0, c1, c2, x, p1l, p2l, p)
+    if int(p[L.P_CONTROL_MODE]) == L.CTRL_POSITION:
+        du = (p[L.P_KV] * c1 + p[L.P_K3] * c2 + p[L.P_KACC] * c3) / p[L.P_VALVE_VELOCITY_GAIN]
+    else:
+        du = c1
+    mass = p[L.P_MASS]
+    if p[L.P_N_FORCE_TABLE] > 0:
+        dt = 1.4901161193847656e-08 * max(abs(t), 1.0)
+        ft[L.Y_V] = (table_lookup(t + dt, p, L.P_N_FORCE_TABLE, L.P_FORCE_TABLE_T, L.P_FORCE_TABLE_F)
+                     - table_lookup(t, p, L.P_N_FORCE_TABLE, L.P_FORCE_TABLE_T, L.P_FORCE_TABLE_F)) / (dt * mass)
+    if t >= p[L.P_PF_TIME]:
+        return  # no current: the command no longer reaches the valve
+    tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
+    if tp > 0.0:
+        ft[L.Y_LEAD] = du / tp
+        u_out = (tz / tp) * u + (1.0 - tz / tp) * y[L.Y_LEAD]
+        duo = (tz / tp) * du
+    else:
+        u_out, duo = u, du
+    imax = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
+    if not (-imax < u_out < imax):
+        return  # current limited
+    hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
+    if hw > 0.0:
+        ft[L.Y_HYST] = p[L.P_HYST_RATE] * d_play_rate(u_out - y[L.Y_HYST], hw) * duo
+    else:
+        wn = p[L.P_VALVE_WN]
+        ft[L.Y_VV] = wn * wn * duo
+
+
+@dfdt_function(allocation_free=True)
+def dfdt(t, y, p, ft):
+    """:func:`dfdt_full` in the solver's signature (active states)."""
+    yf = _expand(y, p)
+    df = p[L.P_D_FULL:L.P_D_FULL + L.N_STATES]
+    dfdt_full(t, yf, p, df)
+    for i in range(int(p[L.P_N_ACTIVE])):
+        ft[i] = p[L.P_D_FULL + int(p[L.P_ACTIVE + i])]

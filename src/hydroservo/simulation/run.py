@@ -263,6 +263,25 @@ def solver_inputs(ch: Channel, y0: np.ndarray, bookkeeping: bool = False) -> tup
     return active, p
 
 
+def solve_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *, rtol: float = 1e-6,
+                  tstops=None, max_steps: int = 2_000_000, events: bool = True, bookkeeping: bool = False):
+    """The compiled solver on the channel's active states, as every channel run calls it:
+    (SolveResult, wall time, active indices, parameter vector, tstops).  No status check."""
+    active, p = solver_inputs(ch, y0, bookkeeping)
+    # between tstops the model depends on t only through a sine/chirp/table command or a force table
+    autonomous = int(ch.get("cmd_type")) in (L.CMD_CONST, L.CMD_STEP) and ch.get("n_force_table") == 0
+    pf = ch.get("pf_time")
+    if 0 < pf < t_end and (tstops is None or pf not in list(tstops)):
+        tstops = sorted(set(list(tstops or []) + [pf]))  # the failure is a discontinuity
+    t0 = time.perf_counter()
+    res = solve(M.rhs, M.jac, 0.0, t_end, y0[active], p, t_eval=t_eval, rtol=rtol, atol=tolerances(ch, rtol)[active],
+                tstops=tstops, events=M.events if events else None, n_events=M.N_EVENTS if events else 0,
+                handler=continue_at_event, max_steps=max_steps,
+                state_names=[L.STATE_NAMES[i] for i in active], autonomous=autonomous,
+                dfdt=None if autonomous else M.dfdt)
+    return res, time.perf_counter() - t0, active, p, tstops
+
+
 def run_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *, rtol: float = 1e-6,
                 tstops=None, scenario: str = "", max_steps: int = 2_000_000, events: bool = True,
                 bookkeeping: bool = False) -> SimulationResult:
@@ -271,17 +290,8 @@ def run_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *
     Only the states the configuration uses are integrated (``Channel.active_states``); the
     others stay at their ``y0`` values.  ``bookkeeping`` also integrates the oil-mass counters.
     """
-    active, p = solver_inputs(ch, y0, bookkeeping)
-    # between tstops the model depends on t only through a sine/chirp/table command or a force table
-    autonomous = int(ch.get("cmd_type")) in (L.CMD_CONST, L.CMD_STEP) and ch.get("n_force_table") == 0
-    if ch.get("pf_time") < t_end and (tstops is None or ch.get("pf_time") not in list(tstops)) and ch.get("pf_time") > 0:
-        tstops = sorted(set(list(tstops or []) + [ch.get("pf_time")]))  # the failure is a discontinuity
-    t0 = time.perf_counter()
-    res = solve(M.rhs, M.jac, 0.0, t_end, y0[active], p, t_eval=t_eval, rtol=rtol, atol=tolerances(ch, rtol)[active],
-                tstops=tstops, events=M.events if events else None, n_events=M.N_EVENTS if events else 0,
-                handler=continue_at_event, max_steps=max_steps,
-                state_names=[L.STATE_NAMES[i] for i in active], autonomous=autonomous)
-    wall = time.perf_counter() - t0
+    res, wall, active, p, tstops = solve_channel(ch, y0, t_end, t_eval, rtol=rtol, tstops=tstops,
+                                                 max_steps=max_steps, events=events, bookkeeping=bookkeeping)
     n = res.n_valid
     y_full = np.tile(y0, (len(res.t), 1))
     y_full[:, active] = res.y

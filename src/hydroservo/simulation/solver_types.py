@@ -49,8 +49,23 @@ STOP = 1
 
 
 def _decorator(signature):
-    def deco(fn):
-        return nb.njit(signature, cache=True, error_model="numpy")(fn)
+    def deco(fn=None, *, allocation_free: bool = False):
+        """``@deco`` or ``@deco(allocation_free=True)``.
+
+        ``allocation_free`` compiles without numba's reference-counting runtime (the
+        ``_nrt=False`` compiler flag): no array may be allocated inside (numba refuses to
+        compile one that does), and in exchange the array views the function makes cost
+        nothing -- with the runtime each view is an atomic increment and decrement, which
+        was ~80 ns of the channel's ~180 ns right-hand side (docs/performance.md).
+        """
+        opts = {"cache": True, "error_model": "numpy"}
+        if allocation_free:
+            opts["_nrt"] = False
+
+        def wrap(f):
+            return nb.njit(signature, **opts)(f)
+
+        return wrap if fn is None else wrap(fn)
 
     return deco
 

@@ -42,6 +42,7 @@ from .solver_tableaus import TABLEAUS
 from .solver_types import (
     CONTINUE,
     STOP,
+    by_address,
     continue_at_event,
     no_dfdt,
     no_events,
@@ -343,8 +344,10 @@ def solve(
         instead of O(n^3).  Entries outside the pattern are ignored, so give it
         only for a model whose Jacobian has that structure.
 
-    Each call has a fixed cost of roughly 0.2-0.3 ms (argument checks and
-    numba's unboxing of the function arguments) on top of the integration.
+    Each call has a fixed cost of roughly 0.1-0.2 ms (argument checks and numba's unboxing
+    of the arguments; a function argument that is a plain dispatcher adds ~50 us for
+    numba's address lookup, one decorated ``allocation_free`` is passed by its cached
+    address) on top of the integration.
     """
     import time
 
@@ -450,18 +453,18 @@ def solve(
     A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays(method)
     start = time.perf_counter()
     (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = integrate(
-        rhs,
-        no_jac if jac is None else jac,
+        by_address(rhs),
+        no_jac if jac is None else by_address(jac),
         0 if jac is None else 1,
         color_ptr,
         color_cols,
         pattern,
-        dfdt,
+        by_address(dfdt),
         time_mode,
-        events,
+        by_address(events),
         n_events,
         dirs,
-        stop_at_event if handler is None else handler,
+        stop_at_event if handler is None else by_address(handler),
         t0,
         t1,
         y0a,

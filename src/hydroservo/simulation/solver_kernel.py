@@ -75,7 +75,7 @@ _FM_DOT = {"contract", "nsz", "arcp", "reassoc"}  # dot products may be reordere
 # solution vector); the products below are independent dot products.
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=_FM)
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
 def gj_invert(a, piv, row):
     """Invert ``a`` in place (Gauss-Jordan, partial pivoting). False if singular."""
     n = a.shape[0]
@@ -118,7 +118,7 @@ def gj_invert(a, piv, row):
     return True
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=_FM_DOT)
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM_DOT)
 def _matvec_row(a, x, out, r):
     """out[r, :] = a @ x."""
     n = a.shape[0]
@@ -132,7 +132,7 @@ def _matvec_row(a, x, out, r):
 # --- helpers --------------------------------------------------------------
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _first_nonfinite(v):
     for k in range(v.size):
         if not math.isfinite(v[k]):
@@ -140,7 +140,7 @@ def _first_nonfinite(v):
     return -1
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _worst(errvec):
     """Component with the largest scaled error (the first non-finite one if any)."""
     bad = _first_nonfinite(errvec)
@@ -153,7 +153,7 @@ def _worst(errvec):
     return worst
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy", inline="always")
 def _dense(theta, y0, y1, K, out):
     """Continuous output y(t_n + theta h) of the last step."""
     nq = K.shape[0]
@@ -165,7 +165,7 @@ def _dense(theta, y0, y1, K, out):
         out[k] = th1 * y0[k] + theta * (y1[k] + th1 * acc)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _jacobian(
     rhs, jac, use_jac, dfdt, time_mode, t, y, p, f0, J, ft, typ, t_lo, t_hi, dt_scale, ytmp, ftmp, dlt,
     color_ptr, color_cols, pattern,
@@ -238,7 +238,7 @@ def _jacobian(
     return nrhs
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _rms_scaled(v, y, rtol, atol):
     n = v.size
     s = 0.0
@@ -249,7 +249,7 @@ def _rms_scaled(v, y, rtol, atol):
     return math.sqrt(s / n)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, dist, ytmp, ftmp):
     """Hairer, Norsett & Wanner, Solving ODEs I, Sec. II.4 (subroutine HINIT)."""
     n = y.size
@@ -276,9 +276,14 @@ def _initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, dist, ytmp, ftmp):
     return min(100.0 * h0, h1, h_max, dist)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=_FM)
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
 def _ros_step(rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, nb_, bs, zbuf):
-    """One Rosenbrock step with W^-1 given. Writes y_1 to ynew. Returns rhs calls."""
+    """One Rosenbrock step with W^-1 given. Writes y_1 to ynew. Returns rhs calls.
+
+    The stage combinations run over the state index innermost (U is row-major, one row per
+    stage): independent accumulators the compiler pipelines and vectorises, where a sum over
+    the stage index innermost is one dependent chain per state (latency-bound, ~3x slower
+    at 8 states).  The order of the additions per state is unchanged."""
     n = y.size
     s = c.size
     inv_h = 1.0 / h
@@ -288,49 +293,59 @@ def _ros_step(rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp
                 ftmp[k] = f0[k]
         else:
             for k in range(n):
-                acc = y[k]
-                for j in range(i):
-                    acc += A[i, j] * U[j, k]
-                ytmp[k] = acc
+                ytmp[k] = y[k]
+            for j in range(i):
+                a = A[i, j]
+                if a != 0.0:
+                    for k in range(n):
+                        ytmp[k] += a * U[j, k]
             ti = t + c[i] * h
             if ti > t_cap:
                 ti = t_cap
             rhs(ti, ytmp, p, ftmp)
         hd = h * d[i]
         for k in range(n):
-            acc = ftmp[k] + hd * ft[k]
-            for j in range(i):
-                acc += (C[i, j] * inv_h) * U[j, k]
-            ftmp[k] = acc
+            ftmp[k] = ftmp[k] + hd * ft[k]
+        for j in range(i):
+            cij = C[i, j] * inv_h
+            if cij != 0.0:
+                for k in range(n):
+                    ftmp[k] += cij * U[j, k]
         if nb_ > 0:
             _solve_arrow(Winv, ftmp, U, i, nb_, bs, zbuf)
         else:
             _matvec_row(Winv, ftmp, U, i)
     for k in range(n):
-        acc = y[k]
-        for j in range(s):
-            acc += m[j] * U[j, k]
-        ynew[k] = acc
+        ynew[k] = y[k]
+    for j in range(s):
+        mj = m[j]
+        if mj != 0.0:
+            for k in range(n):
+                ynew[k] += mj * U[j, k]
     return s - 1
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _error_norm(U, e, y, ynew, rtol, atol, errvec):
     n = y.size
     s = e.size
+    for k in range(n):
+        errvec[k] = 0.0
+    for j in range(s):
+        ej = e[j]
+        if ej != 0.0:
+            for k in range(n):
+                errvec[k] += ej * U[j, k]
     tot = 0.0
     for k in range(n):
-        acc = 0.0
-        for j in range(s):
-            acc += e[j] * U[j, k]
         sk = atol[k] + rtol[k] * max(abs(y[k]), abs(ynew[k]))
-        r = acc / sk
+        r = errvec[k] / sk
         errvec[k] = r
         tot += r * r
     return math.sqrt(tot / n)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _factor(J, h, gamma, W, piv, row):
     """W <- (I/(h gamma) - J)^-1."""
     n = J.shape[0]
@@ -342,7 +357,7 @@ def _factor(J, h, gamma, W, piv, row):
     return gj_invert(W, piv, row)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=_FM)
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
 def _factor_arrow(J, h, gamma, W, piv, row, nb_, bs, tP, tQ):
     """Factors of W = I/(h gamma) - J for a bordered block-diagonal ("arrow") J: the first
     ``nb_`` states (the border) couple to everything, the rest form diagonal blocks of ``bs``
@@ -401,7 +416,7 @@ def _factor_arrow(J, h, gamma, W, piv, row, nb_, bs, tP, tQ):
     return gj_invert(W[0:nb_, 0:nb_], piv, row)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=_FM_DOT)
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM_DOT)
 def _solve_arrow(W, b, U, r, nb_, bs, z):
     """U[r, :] = W^-1 b with the factors of _factor_arrow."""
     n = W.shape[0]
@@ -430,14 +445,14 @@ def _solve_arrow(W, b, U, r, nb_, bs, z):
         U[r, i] = acc
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _factor_any(J, h, gamma, W, piv, row, nb_, bs, tP, tQ):
     if nb_ > 0:
         return _factor_arrow(J, h, gamma, W, piv, row, nb_, bs, tP, tQ)
     return _factor(J, h, gamma, W, piv, row)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _crossed(g_ref, g):
     """True when g has left the sign of the (non-zero) reference value g_ref."""
     if g == 0.0:
@@ -445,7 +460,7 @@ def _crossed(g_ref, g):
     return (g > 0.0) != (g_ref > 0.0)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats):
     """Illinois (modified regula falsi) for the first crossing of g_k in the step.
 
@@ -490,7 +505,7 @@ def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats):
     return b
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _same_signs(g1, g2, n_events, k, g_ref_k):
     for j in range(n_events):
         if j == k:
@@ -606,7 +621,7 @@ def integrate(
     n_out = t_eval.size
     n_stops = tstops.size
 
-    out = np.full((n_out, n), np.nan)
+    out = np.empty((n_out, n))  # rows past the last valid output are set to NaN at the end
     stats = np.zeros(N_STATS, np.int64)
     ev_t = np.full(max(max_events, 0), np.nan)
     ev_idx = np.full(max(max_events, 0), -1, np.int64)
@@ -805,10 +820,12 @@ def integrate(
         if n_events > 0 or (ie < n_out and t_eval[ie] <= t_new):
             for q in range(nq):
                 for k in range(n):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += H[q, j] * U[j, k]
-                    K[q, k] = acc
+                    K[q, k] = 0.0
+                for j in range(s):
+                    hqj = H[q, j]
+                    if hqj != 0.0:
+                        for k in range(n):
+                            K[q, k] += hqj * U[j, k]
 
         # state events
         ev_k = -1
@@ -959,6 +976,9 @@ def integrate(
             for k in range(n_events):
                 g0[k] = g1[k]
 
+    for i in range(ie, n_out):
+        for k in range(n):
+            out[i, k] = np.nan
     if status == OK or status == STOPPED:
         fail_comp = -1
     return out, ie, t, y, status, fail_comp, hs, stats, ev_t, ev_idx, ev_dir, n_ev

@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import numba as nb
 from numba import types
+from numba.core.types.function_type import WrapperAddressProtocol
+from numba.experimental.function_type import _get_wrapper_address
 
 _vec = types.float64[::1]
 _mat = types.float64[:, ::1]
@@ -56,14 +58,20 @@ def _decorator(signature):
         ``_nrt=False`` compiler flag): no array may be allocated inside (numba refuses to
         compile one that does), and in exchange the array views the function makes cost
         nothing -- with the runtime each view is an atomic increment and decrement, which
-        was ~80 ns of the channel's ~180 ns right-hand side (docs/performance.md).
+        was ~80 ns of the channel's ~180 ns right-hand side (docs/performance.md).  Such a
+        function must not raise either: ``solve()`` passes it to the kernel by its compiled
+        address (:func:`by_address`), which saves ~0.1 ms per call but does not carry a
+        Python exception back.
         """
         opts = {"cache": True, "error_model": "numpy"}
         if allocation_free:
             opts["_nrt"] = False
 
         def wrap(f):
-            return nb.njit(signature, **opts)(f)
+            disp = nb.njit(signature, **opts)(f)
+            if allocation_free:
+                disp._address_signature = signature  # solve() may pass it by address (by_address)
+            return disp
 
         return wrap if fn is None else wrap(fn)
 
@@ -80,6 +88,37 @@ events_function = _decorator(EVENTS_SIGNATURE)
 dfdt_function = _decorator(DFDT_SIGNATURE)
 #: ``@handler_function`` compiles ``handler(t, y, p, index, direction) -> int``.
 handler_function = _decorator(HANDLER_SIGNATURE)
+
+
+class _Address(WrapperAddressProtocol):
+    """A compiled function by its address and signature (numba's wrapper-address protocol)."""
+
+    def __init__(self, address: int, signature):
+        self._address, self._signature = address, signature
+
+    def __wrapper_address__(self):
+        return self._address
+
+    def signature(self):
+        return self._signature
+
+
+_BY_ADDRESS: dict = {}
+
+
+def by_address(fn):
+    """The kernel argument for a model function: an ``allocation_free`` dispatcher as its
+    cached compiled address (numba otherwise looks the address up again on every call of the
+    kernel, ~40-60 us per function argument), anything else unchanged."""
+    sig = getattr(fn, "_address_signature", None)
+    if sig is None:
+        return fn
+    key = id(fn)
+    hit = _BY_ADDRESS.get(key)
+    if hit is None or hit[0] is not fn:
+        hit = (fn, _Address(_get_wrapper_address(fn, sig), sig))
+        _BY_ADDRESS[key] = hit
+    return hit[1]
 
 
 # --- stand-ins for the optional functions --------------------------------

@@ -575,3 +575,97 @@ def test_arrow_structured_factorisation_matches_dense_and_expm():
     np.testing.assert_allclose(arrow.y, exact, rtol=1e-7, atol=1e-9)
     with pytest.raises(InputError):
         solve(linear_rhs, linear_jac, 0.0, 1.0, y0, A.ravel(), arrow=(4, 4))
+
+
+# --- the BDF (NDF) kernel ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("analytic_jac", [False, True])
+def test_bdf_linear_matches_matrix_exponential_and_reuses_its_jacobian(analytic_jac):
+    A = stiff_matrix()
+    y0 = np.linspace(1.0, 2.0, 6)
+    te = np.linspace(0.0, 2.0, 41)
+    r = solve(linear_rhs, linear_jac if analytic_jac else None, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-9,
+              atol=1e-12, method="bdf")
+    assert r.status == OK and r.n_valid == te.size
+    exact = np.array([expm(A * t) @ y0 for t in te])
+    assert np.max(np.abs(r.y - exact)) < 1e-6 * np.max(np.abs(exact))
+    # a linear problem: the Jacobian of the start is never replaced (Newton always converges)
+    assert r.n_jac == 1
+    assert r.n_lu < r.n_steps
+
+
+def test_bdf_stiff_problems_match_radau(vdp_reference):
+    te, ref = vdp_reference
+    r = solve(vdp_rhs, None, 0.0, 2000.0, [2.0, 0.0], [1000.0], te, rtol=1e-8, atol=1e-10, method="bdf")
+    assert r.status == OK
+    assert np.max(np.abs(r.y[:, 0] - ref[:, 0])) < 1e-4
+    assert r.n_steps < 20000 and r.n_jac < r.n_steps / 3
+    te = np.array([0.0, 1e-3, 1e-1, 1.0, 10.0, 100.0, 1e3, 1e4, 1e5])
+    atol = np.array([1e-12, 1e-16, 1e-12])
+    r = solve(robertson_rhs, None, 0.0, 1e5, [1.0, 0.0, 0.0], [0.0], te, rtol=1e-9, atol=atol, method="bdf")
+    ref = solve_scipy(robertson_rhs, 0.0, 1e5, [1.0, 0.0, 0.0], [0.0], te, method="Radau", rtol=1e-10, atol=atol * 0.1)
+    assert r.status == OK and ref.success
+    assert np.max((np.abs(r.y - ref.y) / (np.abs(ref.y) + atol))[1:]) < 1e-5
+    assert np.allclose(r.y.sum(axis=1), 1.0, atol=1e-11)
+
+
+def test_bdf_error_falls_with_rtol(smooth_reference):
+    te, ref, _ = smooth_reference
+    errs = []
+    for tol in (1e-4, 1e-6, 1e-8, 1e-10):
+        r = solve(smooth_rhs, None, 0.0, 3.0, [1.0, 0.5], [0.0], te, rtol=tol, atol=tol, method="bdf")
+        assert r.status == OK
+        errs.append(np.max(np.abs(r.y - ref)))
+        assert errs[-1] < 100 * tol
+    assert np.all(np.diff(errs) < 0)
+
+
+def test_bdf_tstops_events_and_handlers():
+    stops = np.array([0.3, 0.7])
+    p = np.array([0.0, 0.0, 0.3, 0.7, np.nan, np.nan])
+    te = np.array([0.0, 0.1, 0.3, 0.5, 0.7, 0.9, 1.2])
+    r = solve(step_input_rhs, None, 0.0, 1.2, [0.0], p, te, rtol=1e-10, atol=1e-12, tstops=stops,
+              handler=step_input_handler, method="bdf")
+    assert r.status == OK and r.p[4] == 0.3 and r.p[5] == 0.7 and r.p[1] == 0.0 and r.n_restarts == 3
+    y07 = 1.0 - math.exp(-0.4)
+    exact = [0.0 if t < 0.3 else (1.0 - math.exp(-(t - 0.3)) if t < 0.7 else y07 * math.exp(-(t - 0.7))) for t in te]
+    assert np.max(np.abs(r.y[:, 0] - exact)) < 1e-8
+    # an event on the continuous output, then a handler that changes the state
+    r = solve(ramp_rhs, None, 0.0, 1.0, [0.0], [0.0], np.linspace(0.0, 1.0, 11), events=half_event, n_events=1,
+              method="bdf")
+    assert r.status == STOPPED and abs(r.t_final - 0.5) < 1e-12 and abs(r.y_final[0] - 0.5) < 1e-12
+    g, e, h = 9.81, 0.8, 1.0
+    r = solve(fall_rhs, None, 0.0, 10.0, [h, 0.0], np.array([g, e, 0.0]), None, rtol=1e-10, atol=1e-12,
+              events=floor_event, n_events=1, directions=[-1], handler=bounce_handler, method="bdf")
+    t1 = math.sqrt(2 * h / g)
+    v1 = g * t1
+    expected = [t1, t1 + 2 * e * v1 / g, t1 + 2 * e * v1 / g + 2 * e * e * v1 / g]
+    assert r.status == STOPPED and np.allclose(r.event_t[:3], expected, rtol=0, atol=1e-8)
+
+
+def test_bdf_arrow_factorisation_and_failures():
+    rng = np.random.default_rng(42)
+    nb_, bs, nblk = 4, 3, 3
+    n = nb_ + bs * nblk
+    A = rng.normal(size=(n, n))
+    for k in range(nblk):
+        for kk in range(nblk):
+            if k != kk:
+                A[nb_ + k * bs:nb_ + (k + 1) * bs, nb_ + kk * bs:nb_ + (kk + 1) * bs] = 0.0
+    A -= (np.max(np.real(np.linalg.eigvals(A))) + 1.0) * np.eye(n)
+    A[nb_:, nb_:] -= 50.0 * np.eye(n - nb_)
+    y0 = rng.normal(size=n)
+    te = np.linspace(0.0, 2.0, 11)
+    dense = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-10, atol=1e-12, method="bdf")
+    arrow = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-10, atol=1e-12, method="bdf",
+                  arrow=(nb_, bs))
+    assert dense.success and arrow.success and arrow.n_steps == dense.n_steps
+    np.testing.assert_allclose(arrow.y, dense.y, rtol=1e-8, atol=1e-11)
+    np.testing.assert_allclose(arrow.y, np.array([expm(A * t) @ y0 for t in te]), rtol=1e-6, atol=1e-8)
+    # a blow-up is reported with the valid rows kept, and the step budget is honoured
+    r = solve(blowup_rhs, None, 0.0, 2.0, [1.0], [0.0], np.linspace(0.0, 2.0, 21), method="bdf")
+    assert r.status in (NON_FINITE, STEP_UNDERFLOW) and 0 < r.n_valid < 21
+    assert np.all(np.isfinite(r.y[: r.n_valid])) and np.all(np.isnan(r.y[r.n_valid:]))
+    r = solve(vdp_rhs, None, 0.0, 2000.0, [2.0, 0.0], [1000.0], None, max_steps=50, method="bdf")
+    assert r.status == MAX_STEPS

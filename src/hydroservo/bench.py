@@ -22,6 +22,10 @@ reports, measured in the same process:
 * ``speedup_vs_lsoda_equal_accuracy`` (full runs only): LSODA tightened
   (rtol / 10^k) until its position error is no larger than the compiled
   solver's, and the ratio then.
+* ``bdf_*``: the same fields for the compiled variable-order BDF
+  (``method="bdf"``, :mod:`hydroservo.simulation.solver_bdf`), which keeps its
+  Jacobian over many steps, with ``bdf_max_error`` against the same reference and
+  ``bdf_speedup_vs_lsoda``.  The targets are checked on the default Rodas5P.
 
 ``batch`` runs many parameter variants of ``industrial-chirp`` in one process
 and reports simulations per second (:func:`run_batch`).
@@ -173,9 +177,10 @@ def _prepare(case: BenchCase, quick: bool = False, channel: Channel | None = Non
     return st
 
 
-def _solve_setup(st, rtol: float, max_steps: int = 2_000_000):
+def _solve_setup(st, rtol: float, max_steps: int = 2_000_000, method: str = "rodas5p"):
     """``solve()`` on a prepared channel exactly as :func:`run_channel` calls it; (result, wall, active, p, tstops)."""
-    return solve_channel(st.channel, st.y0, st.t_end, st.t_eval, rtol=rtol, tstops=st.tstops, max_steps=max_steps)
+    return solve_channel(st.channel, st.y0, st.t_end, st.t_eval, rtol=rtol, tstops=st.tstops, max_steps=max_steps,
+                         method=method)
 
 
 def solver_metrics(res, wall: float, t_end: float) -> dict:
@@ -186,6 +191,25 @@ def solver_metrics(res, wall: float, t_end: float) -> dict:
         "jacobian_evaluations": res.n_jac, "lu_factorisations": res.n_lu, "events": res.n_events_total,
         "us_per_step": wall / max(res.n_steps, 1) * 1e6,
     }
+
+
+def bdf_metrics(res, wall: float, t_end: float, error: float | None, lsoda_wall: float | None) -> dict:
+    """The fields of the same case solved by the compiled BDF (``method="bdf"``), prefixed ``bdf_``."""
+    out = {"bdf_" + k: v for k, v in solver_metrics(res, wall, t_end).items() if k != "simulated_time"}
+    out["bdf_max_error"] = error
+    out["bdf_speedup_vs_lsoda"] = lsoda_wall / wall if lsoda_wall else None
+    return out
+
+
+def best_of(solve_once, repeats: int):
+    """(result, wall) of the fastest of ``repeats`` calls of ``solve_once() -> (result, wall)``."""
+    best = None
+    for _ in range(repeats):
+        res, wall = solve_once()
+        res.raise_for_status()
+        if best is None or wall < best[1]:
+            best = (res, wall)
+    return best
 
 
 def lsoda_metrics(ls, wall: float, t_end: float) -> dict:
@@ -213,13 +237,9 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
              quick: bool = False, equal_accuracy: bool | None = None) -> dict:
     st = _prepare(case, quick)
     t_end = st.t_end
-    best = None
-    for _ in range(repeats):
-        res, wall, active, p, tstops = _solve_setup(st, case.rtol)
-        res.raise_for_status()
-        if best is None or wall < best[1]:
-            best = (res, wall)
-    res, wall = best
+    _, _, active, p, tstops = _solve_setup(st, case.rtol)
+    res, wall = best_of(lambda: _solve_setup(st, case.rtol)[:2], repeats)
+    res_b, wall_b = best_of(lambda: _solve_setup(st, case.rtol, method="bdf")[:2], repeats)
     out = {"name": case.name, "doc": case.doc, "design": case.design, "scenario": case.scenario, "rtol": case.rtol,
            "quick": quick, "states": len(active), "output_times": int(st.t_eval.size)}
     out |= solver_metrics(res, wall, t_end)
@@ -246,6 +266,7 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
         ls = solve_scipy(M.rhs, 0.0, t_end, st.y0[active], p, t_eval=st.t_eval, method="LSODA", rtol=case.rtol,
                          atol=tolerances(st.channel, case.rtol)[active], tstops=tstops)
         out |= lsoda_metrics(ls, wall, t_end)
+        lsoda_wall = ls.wall_time
         if reference:
             out["lsoda_max_error"] = float(np.max(np.abs(ls.y[:, ix] - xr)))
             if equal_accuracy if equal_accuracy is not None else not quick:
@@ -259,6 +280,9 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
                         out["lsoda_equal_accuracy_rtol"] = rt
                         out["speedup_vs_lsoda_equal_accuracy"] = lk.wall_time / wall
                         break
+    xr_b = res_b.y[:, ix]
+    out |= bdf_metrics(res_b, wall_b, t_end, float(np.max(np.abs(xr_b - xr))) if reference else None,
+                       lsoda_wall if lsoda else None)
     return check_targets(out, case.targets)
 
 

@@ -107,6 +107,7 @@ def validate(
 SetsOption = Annotated[Optional[list[str]], typer.Option("--set", help="scenario parameter, name=value with units (repeatable)")]
 DurationOption = Annotated[Optional[str], typer.Option("--duration", help="simulated time, e.g. '2 s' (default: the scenario's)")]
 RtolOption = Annotated[float, typer.Option("--rtol", help="relative tolerance of the solver")]
+MethodOption = Annotated[str, typer.Option("--method", help="solver: rodas5p (Rosenbrock, default), rodas4 or bdf (variable-order NDF, reuses its Jacobian)")]
 OutOption = Annotated[Optional[Path], typer.Option("--out", help="write the time histories (.parquet or .csv)")]
 PlotOption = Annotated[Optional[Path], typer.Option("--plot", help="write a figure (.png or .svg)")]
 MetricsJsonOption = Annotated[bool, typer.Option("--json", help="machine-readable metrics (SI)")]
@@ -180,6 +181,7 @@ def simulate(
     sets: SetsOption = None,
     duration: DurationOption = None,
     rtol: RtolOption = 1e-6,
+    method: MethodOption = "rodas5p",
     out_path: OutOption = None,
     plot: PlotOption = None,
     as_json: MetricsJsonOption = False,
@@ -197,7 +199,7 @@ def simulate(
         return
     try:
         with err.status(f"simulating {scenario} ...", spinner="dots"):
-            r = run_scenario(d, scenario, _parse_sets(sets), duration=dur, rtol=rtol)
+            r = run_scenario(d, scenario, _parse_sets(sets), duration=dur, rtol=rtol, method=method)
     except SimulationError as exc:
         _simulation_failed(exc, out_path)
     written = r.write(str(out_path)) if out_path is not None else None
@@ -268,7 +270,8 @@ def bench(
     nan = float("nan")
     t = Table(title="hydroservo bench (same process, same right-hand side)", title_justify="left")
     for col in ("case", "realtime x", "steps", "rejected", "rhs", "jac", "LU", "us/step", "max error [m]",
-                "ref. change [m]", "LSODA steps", "LSODA wall [s]", "speed-up vs LSODA", "at equal accuracy", "targets"):
+                "ref. change [m]", "LSODA steps", "LSODA wall [s]", "speed-up vs LSODA", "at equal accuracy",
+                "BDF realtime x", "BDF error [m]", "BDF vs LSODA", "targets"):
         t.add_column(col, justify="right" if col != "case" else "left")
     batches = []
     for r in res["cases"]:
@@ -282,7 +285,9 @@ def bench(
                   str(r.get("lu_factorisations", "")), f"{r.get('us_per_step', nan):.2f}",
                   f"{r.get('max_error', nan):.2e}", f"{r.get('reference_change', nan):.1e}",
                   str(r.get("lsoda_steps", "")), f"{r.get('lsoda_wall_time', nan):.3f}",
-                  f"{r.get('speedup_vs_lsoda', nan):.1f}", f"{r.get('speedup_vs_lsoda_equal_accuracy', nan):.0f}", tg)
+                  f"{r.get('speedup_vs_lsoda', nan):.1f}", f"{r.get('speedup_vs_lsoda_equal_accuracy', nan):.0f}",
+                  f"{r.get('bdf_realtime_factor', nan):.0f}", f"{r.get('bdf_max_error') or nan:.1e}",
+                  f"{r.get('bdf_speedup_vs_lsoda') or nan:.1f}", tg)
     if t.row_count:
         out.print(t)
     for b in batches:
@@ -1025,6 +1030,7 @@ def platform_simulate(
     sets: SetsOption = None,
     duration: DurationOption = None,
     rtol: RtolOption = 1e-6,
+    method: MethodOption = "rodas5p",
     out_path: OutOption = None,
     plot: PlotOption = None,
     as_json: MetricsJsonOption = False,
@@ -1039,7 +1045,7 @@ def platform_simulate(
     dur = u.parse(duration, "s", "--duration") if duration else None
     try:
         with err.status(f"simulating {scenario} ...", spinner="dots"):
-            r = simulate_platform(p, scenario, _parse_sets(sets), duration=dur, rtol=rtol)
+            r = simulate_platform(p, scenario, _parse_sets(sets), duration=dur, rtol=rtol, method=method)
     except PlatformSimulationError as exc:
         _simulation_failed(exc, out_path)
     written = r.write(str(out_path)) if out_path is not None else None

@@ -45,35 +45,39 @@ def _prepare(case: str, quick: bool):
     return model, y0, t_end, t_eval
 
 
-def _solve(model, y0, t_end, t_eval, rtol):
+def _solve(model, y0, t_end, t_eval, rtol, method="rodas5p"):
     p = model.p.copy()
     p[D.PP_EVENTS_ON] = 1.0
     return solve(DM.rhs, DM.jac, 0.0, t_end, y0, p, t_eval=t_eval, rtol=rtol, atol=model.tolerances(rtol),
                  events=DM.events, n_events=D.EVENTS_PER_LEG * D.N_LEGS, handler=continue_at_event,
                  max_steps=10_000_000, arrow=(D.N_BODY, model.nh), controller=CONTROLLER,
                  dfdt=DM.dfdt if int(p[D.PP_CMD_KIND]) not in (D.PCMD_CONST, D.PCMD_STEP) else None,
-                 autonomous=int(p[D.PP_CMD_KIND]) in (D.PCMD_CONST, D.PCMD_STEP))
+                 autonomous=int(p[D.PP_CMD_KIND]) in (D.PCMD_CONST, D.PCMD_STEP), method=method)
 
 
 def run_platform_case(case: str, quick: bool = False) -> dict:
-    from hydroservo.bench import check_targets, lsoda_metrics, solver_metrics
+    from hydroservo.bench import bdf_metrics, best_of, check_targets, lsoda_metrics, solver_metrics
 
     model, y0, t_end, t_eval = _prepare(case, quick)
     rtol = 1e-6
-    walls, res = [], None
-    for _ in range(2 if quick else 3):
+    repeats = 2 if quick else 3
+
+    def timed(method):
         t0 = time.perf_counter()
-        res = _solve(model, y0, t_end, t_eval, rtol)
-        walls.append(time.perf_counter() - t0)
-    res.raise_for_status()
+        r = _solve(model, y0, t_end, t_eval, rtol, method)
+        return r, time.perf_counter() - t0
+
+    res, wall = best_of(lambda: timed("rodas5p"), repeats)
+    res_b, wall_b = best_of(lambda: timed("bdf"), repeats)
     out = {"platform": PLATFORM, "scenario": case, "rtol": rtol, "states": model.n_states,
-           **solver_metrics(res, min(walls), t_end)}
+           **solver_metrics(res, wall, t_end)}
     ref = _solve(model, y0, t_end, t_eval, 1e-9)
     ref2 = _solve(model, y0, t_end, t_eval, 1e-10)
     z = res.y[:, 2]
     out["max_error"] = float(np.max(np.abs(z - ref.y[:, 2])))
     out["reference_change"] = float(np.max(np.abs(ref.y[:, 2] - ref2.y[:, 2])))
     out["reference_converged"] = bool(out["reference_change"] < 0.1 * max(out["max_error"], 1e-12))
+    lsoda_wall = None
     if not quick:
         from hydroservo.simulation.solver_reference import solve_scipy
 
@@ -81,8 +85,10 @@ def run_platform_case(case: str, quick: bool = False) -> dict:
         p[D.PP_EVENTS_ON] = 0.0
         ls = solve_scipy(DM.rhs, 0.0, t_end, y0, p, t_eval=t_eval, method="LSODA", rtol=rtol,
                          atol=model.tolerances(rtol))
-        out |= lsoda_metrics(ls, min(walls), t_end)
+        out |= lsoda_metrics(ls, wall, t_end)
         out["lsoda_max_error"] = float(np.max(np.abs(ls.y[:, 2] - ref.y[:, 2])))
+        lsoda_wall = ls.wall_time
+    out |= bdf_metrics(res_b, wall_b, t_end, float(np.max(np.abs(res_b.y[:, 2] - ref.y[:, 2]))), lsoda_wall)
     return check_targets(out, TARGETS)
 
 

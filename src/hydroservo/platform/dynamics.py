@@ -487,7 +487,7 @@ CONTROLLER = "predictive"
 
 def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *, rtol: float = 1e-6,
                  tstops=None, scenario: str = "", max_steps: int = 2_000_000, events: bool = True,
-                 structured: bool = True, lap_events: bool = False) -> PlatformResult:
+                 structured: bool = True, lap_events: bool = False, method: str = "rodas5p") -> PlatformResult:
     """Integrate the coupled platform from ``y0`` at t = 0 to ``t_end``; raise
     PlatformSimulationError (with the partial result) on failure.
 
@@ -495,7 +495,9 @@ def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.
     (and, with ``lap_events``, at the valve lap edges too).
     ``structured``: factor the solver's iteration matrix through the Jacobian's bordered
     block-diagonal structure (the legs' hydraulic states couple only to their own leg and to
-    the rigid body): the same result, several times cheaper per step than a dense inverse."""
+    the rigid body): the same result, several times cheaper per step than a dense inverse.
+    ``method``: the solver's method ("rodas5p", "rodas4" or "bdf", which keeps its Jacobian and
+    factorisation over many steps: about 1.4x faster here at a 2x larger error)."""
     p = model.p.copy()
     p[D.PP_EVENTS_ON] = (2.0 if lap_events else 1.0) if events else 0.0
     autonomous = int(p[D.PP_CMD_KIND]) in (D.PCMD_CONST, D.PCMD_STEP)
@@ -505,7 +507,7 @@ def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.
                 atol=model.tolerances(rtol), tstops=tstops, events=DM.events if events else None, n_events=n_ev,
                 handler=continue_at_event, max_steps=max_steps, state_names=model.state_names(),
                 autonomous=autonomous, dfdt=None if autonomous else DM.dfdt,
-                arrow=(D.N_BODY, model.nh) if structured else None, controller=CONTROLLER)
+                arrow=(D.N_BODY, model.nh) if structured else None, controller=CONTROLLER, method=method)
     wall = time.perf_counter() - t0
     n = res.n_valid
     aux = np.full((len(res.t), D.N_AUX), np.nan)

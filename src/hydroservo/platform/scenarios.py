@@ -24,6 +24,7 @@ from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult, run_platform
 from hydroservo.platform.geometry import Platform
 from hydroservo.simulation.scenarios import convert_params, output_grid
+from hydroservo.simulation.solver import check_method
 
 _AXIS_ALIASES = {"surge": "x", "longitudinal": "x", "sway": "y", "lateral": "y", "heave": "z", "vertical": "z"}
 
@@ -64,7 +65,8 @@ class PlatformScenario:
 
     def run(self, model: PlatformModel, args: dict, opts: dict) -> PlatformResult:
         st = self.prepare(model, args, opts)
-        r = run_platform(st.model, st.y0, st.t_end, st.t_eval, rtol=st.rtol, tstops=st.tstops, scenario=self.name)
+        r = run_platform(st.model, st.y0, st.t_end, st.t_eval, rtol=st.rtol, tstops=st.tstops, scenario=self.name,
+                         method=opts.get("method", "rodas5p"))
         r.metrics = common_metrics(r) | self.metrics(r, st, args)
         return r
 
@@ -225,8 +227,8 @@ def parse_pose_text(text: str) -> np.ndarray:
 
 def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | None = None, *,
                       duration: float | None = None, rtol: float = 1e-6,
-                      model: PlatformModel | None = None) -> PlatformResult:
-    """Run platform scenario ``name`` with quantity-string ``params``."""
+                      model: PlatformModel | None = None, method: str = "rodas5p") -> PlatformResult:
+    """Run platform scenario ``name`` with quantity-string ``params`` (``method``: the solver's)."""
     if name not in PLATFORM_SCENARIOS:
         hint = difflib.get_close_matches(name, PLATFORM_SCENARIOS, n=1)
         raise InputError("scenario", name, f"is not a platform scenario{'; did you mean ' + repr(hint[0]) + '?' if hint else ''} "
@@ -239,7 +241,8 @@ def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | No
     if not 1e-12 <= rtol <= 1e-2:
         raise InputError("rtol", rtol, "must be within 1e-12 .. 1e-2")
     m = (model or PlatformModel.from_platform(platform)).copy()
-    return sc.run(m, args, {"duration": t_end, "rtol": rtol})
+    check_method(method)
+    return sc.run(m, args, {"duration": t_end, "rtol": rtol, "method": method})
 
 
 # the fault cases (issue 10 §1-2) register themselves here; imported last because they use

@@ -264,9 +264,11 @@ def solver_inputs(ch: Channel, y0: np.ndarray, bookkeeping: bool = False) -> tup
 
 
 def solve_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *, rtol: float = 1e-6,
-                  tstops=None, max_steps: int = 2_000_000, events: bool = True, bookkeeping: bool = False):
+                  tstops=None, max_steps: int = 2_000_000, events: bool = True, bookkeeping: bool = False,
+                  method: str = "rodas5p"):
     """The compiled solver on the channel's active states, as every channel run calls it:
-    (SolveResult, wall time, active indices, parameter vector, tstops).  No status check."""
+    (SolveResult, wall time, active indices, parameter vector, tstops).  No status check.
+    ``method``: "rodas5p" (default), "rodas4" or "bdf" (:func:`hydroservo.simulation.solver.solve`)."""
     active, p = solver_inputs(ch, y0, bookkeeping)
     # between tstops the model depends on t only through a sine/chirp/table command or a force table
     autonomous = int(ch.get("cmd_type")) in (L.CMD_CONST, L.CMD_STEP) and ch.get("n_force_table") == 0
@@ -278,20 +280,21 @@ def solve_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray,
                 tstops=tstops, events=M.events if events else None, n_events=M.N_EVENTS if events else 0,
                 handler=continue_at_event, max_steps=max_steps,
                 state_names=[L.STATE_NAMES[i] for i in active], autonomous=autonomous,
-                dfdt=None if autonomous else M.dfdt)
+                dfdt=None if autonomous else M.dfdt, method=method)
     return res, time.perf_counter() - t0, active, p, tstops
 
 
 def run_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *, rtol: float = 1e-6,
                 tstops=None, scenario: str = "", max_steps: int = 2_000_000, events: bool = True,
-                bookkeeping: bool = False) -> SimulationResult:
+                bookkeeping: bool = False, method: str = "rodas5p") -> SimulationResult:
     """Integrate the channel from ``y0`` at t = 0 to ``t_end``; raise SimulationError on failure.
 
     Only the states the configuration uses are integrated (``Channel.active_states``); the
     others stay at their ``y0`` values.  ``bookkeeping`` also integrates the oil-mass counters.
     """
     res, wall, active, p, tstops = solve_channel(ch, y0, t_end, t_eval, rtol=rtol, tstops=tstops,
-                                                 max_steps=max_steps, events=events, bookkeeping=bookkeeping)
+                                                 max_steps=max_steps, events=events, bookkeeping=bookkeeping,
+                                                 method=method)
     n = res.n_valid
     y_full = np.tile(y0, (len(res.t), 1))
     y_full[:, active] = res.y

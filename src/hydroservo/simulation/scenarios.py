@@ -24,6 +24,7 @@ from hydroservo.errors import InputError
 from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
 from hydroservo.simulation.run import SimulationResult, common_metrics, equilibrium, run_channel
+from hydroservo.simulation.solver import check_method
 
 
 @dataclass
@@ -52,7 +53,8 @@ class Scenario:
     def run(self, ch: Channel, args: dict, opts: dict) -> SimulationResult:
         setup = self.prepare(ch, args, opts)
         r = run_channel(setup.channel, setup.y0, setup.t_end, setup.t_eval, rtol=setup.rtol,
-                        tstops=setup.tstops, scenario=self.name, bookkeeping=opts.get("bookkeeping", False))
+                        tstops=setup.tstops, scenario=self.name, bookkeeping=opts.get("bookkeeping", False),
+                        method=opts.get("method", "rodas5p"))
         r.metrics = common_metrics(r, setup.closed_loop) | self.metrics(r, setup, args)
         return r
 
@@ -418,11 +420,12 @@ def _steady_moving(ch: Channel, y0: np.ndarray) -> np.ndarray:
 
 
 def simulate(design: Design, name: str, params: dict[str, Any] | None = None, *, duration: float | None = None,
-             rtol: float = 1e-6, bookkeeping: bool = False) -> SimulationResult:
+             rtol: float = 1e-6, bookkeeping: bool = False, method: str = "rodas5p") -> SimulationResult:
     """Run scenario ``name`` on ``design`` with quantity-string ``params``.
 
     ``bookkeeping`` also integrates the oil mass entering and leaving the actuator
-    (states m_in, m_out) for a conservation check."""
+    (states m_in, m_out) for a conservation check.  ``method``: the solver's method
+    (:data:`hydroservo.simulation.solver.METHODS`)."""
     if name not in SCENARIOS:
         hint = difflib.get_close_matches(name, SCENARIOS, n=1)
         raise InputError("scenario", name, f"is not a scenario{'; did you mean ' + repr(hint[0]) + '?' if hint else ''} "
@@ -435,7 +438,8 @@ def simulate(design: Design, name: str, params: dict[str, Any] | None = None, *,
         raise InputError("duration", t_end, "must be a positive time")
     if not 1e-12 <= rtol <= 1e-2:
         raise InputError("rtol", rtol, "must be within 1e-12 .. 1e-2")
-    return sc.run(ch, args, {"duration": t_end, "rtol": rtol, "bookkeeping": bookkeeping})
+    check_method(method)
+    return sc.run(ch, args, {"duration": t_end, "rtol": rtol, "bookkeeping": bookkeeping, "method": method})
 
 
 __all__ = ["SCENARIOS", "Scenario", "simulate"]

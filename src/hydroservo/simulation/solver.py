@@ -76,12 +76,24 @@ __all__ = [
     "SolveResult",
     "solve",
     "tableau_arrays",
+    "METHODS",
+    "check_method",
     "column_groups",
     "stop_at_event",
     "continue_at_event",
 ]
 
 _TAB_CACHE: dict[str, tuple] = {}
+#: the integration methods of :func:`solve`: the Rosenbrock tableaus and the BDF (NDF) kernel
+METHODS = (*sorted(TABLEAUS), "bdf")
+
+
+def check_method(method: str) -> str:
+    """``method`` in lower case, or an InputError naming the known methods."""
+    key = str(method).lower()
+    if key not in METHODS:
+        raise InputError("method", method, f"is not a known method; expected one of {', '.join(METHODS)}")
+    return key
 _CONTROLLERS = {"pi": 0, "predictive": 1}
 
 
@@ -324,7 +336,10 @@ def solve(
         Size of the event log (``event_t`` etc.); further events are counted
         in ``n_events_total`` but not logged.
     method
-        ``"rodas5p"`` (default) or ``"rodas4"``.
+        ``"rodas5p"`` (default) or ``"rodas4"`` (Rosenbrock, :mod:`.solver_kernel`), or
+        ``"bdf"``: the variable-order NDF of :mod:`.solver_bdf`, which keeps its Jacobian
+        and factorisation over many steps (``dfdt``, ``autonomous`` and ``controller`` do
+        not apply to it).
     copy_p
         Work on a copy of ``p`` (returned as ``result.p``); False lets the
         handler's changes land in the caller's array.
@@ -450,9 +465,15 @@ def solve(
         arrow_nb, arrow_bs = int(arrow[0]), int(arrow[1])
         if arrow_nb < 1 or arrow_bs < 1 or (n - arrow_nb) % arrow_bs or arrow_nb >= n:
             raise InputError("arrow", arrow, f"must be (border, block) with border >= 1 and {n} - border a multiple of block")
-    A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays(method)
+    if check_method(method) == "bdf":
+        from .solver_bdf import integrate_bdf as kernel  # the tableau arguments are ignored
+
+        A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays("rodas5p")
+    else:
+        kernel = integrate
+        A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays(method)
     start = time.perf_counter()
-    (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = integrate(
+    (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = kernel(
         by_address(rhs),
         no_jac if jac is None else by_address(jac),
         0 if jac is None else 1,

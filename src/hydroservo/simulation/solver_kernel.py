@@ -165,6 +165,22 @@ def _dense(theta, y0, y1, K, out):
         out[k] = th1 * y0[k] + theta * (y1[k] + th1 * acc)
 
 
+@nb.njit(cache=True, _nrt=False, error_model="numpy", inline="always")
+def dense_bdf(theta, D, order, out):
+    """Continuous output of a BDF step from t_new - h to t_new at t_new - h + theta h: the
+    interpolating polynomial of the backward differences D[0..order] (taken after the step),
+    y = D_0 + sum_j D_(j+1) prod_(i<=j) (theta - 1 + i) / (1 + i) (scipy's BdfDenseOutput;
+    Shampine & Reichelt 1997)."""
+    n = out.size
+    for k in range(n):
+        out[k] = D[0, k]
+    pr = 1.0
+    for j in range(order):
+        pr *= (theta - 1.0 + j) / (1.0 + j)
+        for k in range(n):
+            out[k] += D[j + 1, k] * pr
+
+
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _jacobian(
     rhs, jac, use_jac, dfdt, time_mode, t, y, p, f0, J, ft, typ, t_lo, t_hi, dt_scale, ytmp, ftmp, dlt,
@@ -461,11 +477,12 @@ def _crossed(g_ref, g):
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
-def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats):
+def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats, bdf_order):
     """Illinois (modified regula falsi) for the first crossing of g_k in the step.
 
-    Works on theta in [0, 1] on the dense output; returns theta of the right
-    end of the final bracket, where g_k has crossed (or is zero).
+    Works on theta in [0, 1] on the dense output (the Rosenbrock interpolant of K, or with
+    ``bdf_order`` > 0 the BDF interpolant of the differences in K); returns theta of the
+    right end of the final bracket, where g_k has crossed (or is zero).
     """
     a = 0.0
     b = 1.0
@@ -481,7 +498,10 @@ def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats):
             th = 0.5 * (a + b)
         if not (th > a and th < b) or not math.isfinite(th):
             th = 0.5 * (a + b)
-        _dense(th, y0, y1, K, yint)
+        if bdf_order > 0:
+            dense_bdf(th, K, bdf_order, yint)
+        else:
+            _dense(th, y0, y1, K, yint)
         events(t + th * h, yint, p, gbuf)
         stats[ST_EVENT_EVALS] += 1
         gm = gbuf[k]
@@ -844,7 +864,7 @@ def integrate(
                     dr = 1 if gl < 0.0 else -1
                     if directions[k] != 0 and directions[k] != dr:
                         continue
-                    th = _locate(events, k, t, hs, y, ynew, K, p, gl, gr, tol_th, yint, gbuf, stats)
+                    th = _locate(events, k, t, hs, y, ynew, K, p, gl, gr, tol_th, yint, gbuf, stats, 0)
                     if th < th_ev:
                         th_ev = th
                         ev_k = k

@@ -1,0 +1,512 @@
+"""Compiled variable-order BDF (NDF) integrator: the Jacobian-reusing alternative to the
+Rosenbrock kernel (``solve(..., method="bdf")``).
+
+Method: the numerical differentiation formulas of orders 1-5 in backward-difference form
+with quasi-constant step size (Shampine & Reichelt, "The MATLAB ODE suite", SIAM J. Sci.
+Comput. 18, 1997, Sec. 2.3 -- the ``ode15s`` method; the same algorithm as scipy's
+``BDF``, whose constants and order/step rules are used unchanged): predictor from the
+differences, simplified Newton iteration on ``(I - c J) dy = c f - psi - d`` with
+``c = h / alpha_k``, error estimate ``error_const_k * d``, order raised or lowered after
+k + 1 steps of equal size.  The Jacobian is kept until a Newton iteration fails to
+converge (then re-evaluated at the predicted state), and the iteration matrix is factored
+again only when ``c`` changes -- so most steps cost one to three right-hand sides and no
+Jacobian, against a Rosenbrock step's seven right-hand sides, Jacobian and factorisation.
+
+It has the Rosenbrock kernel's contract (:func:`hydroservo.simulation.solver_kernel.integrate`:
+same arguments -- the tableau arguments are ignored -- and results, events located on the
+continuous output, tstops, handlers, status codes) and shares its helpers: the Jacobian
+(analytic, or finite differences by column groups), the initial step, the factorisation
+``(I/c - J)^-1`` (dense Gauss-Jordan or the bordered block-diagonal Schur complement) and
+the event location.  Not L-stable above order 2: lightly damped modes far outside the
+step's resolution are damped by the order selection, not by the formula.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .solver_kernel import (
+    MAX_STEPS,
+    N_STATS,
+    NON_FINITE,
+    OK,
+    ST_EVENT_EVALS,
+    ST_EVENTS,
+    ST_JAC,
+    ST_LU,
+    ST_REJECTED,
+    ST_RESTARTS,
+    ST_RHS,
+    ST_STEPS,
+    STEP_UNDERFLOW,
+    STOPPED,
+    _EPS,
+    _SIGNATURE,
+    _crossed,
+    _factor_any,
+    _first_nonfinite,
+    _initial_step,
+    _jacobian,
+    _locate,
+    _matvec_row,
+    _solve_arrow,
+    _worst,
+    dense_bdf,
+)
+
+MAX_ORDER = 5
+NEWTON_MAXITER = 4
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+# Shampine & Reichelt 1997, Table 1 (NDF kappa; kappa = 0 at order 5 as in ode15s)
+_KAPPA = np.array([0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0])
+_GAMMA = np.concatenate((np.zeros(1), np.cumsum(1.0 / np.arange(1, MAX_ORDER + 1))))
+_ALPHA = (1.0 - _KAPPA) * _GAMMA
+_ERROR_CONST = _KAPPA * _GAMMA + 1.0 / np.arange(1, MAX_ORDER + 2)
+
+_FM = {"contract", "nsz", "arcp"}
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
+def _norm(v, scale):
+    s = 0.0
+    for k in range(v.size):
+        r = v[k] / scale[k]
+        s += r * r
+    return math.sqrt(s / v.size)
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
+def _compute_R(order, factor, R):
+    """The matrix that re-spaces the differences for a step-size ratio ``factor``
+    (Shampine & Reichelt 1997, eq. 2.4; scipy's compute_R)."""
+    for i in range(order + 1):
+        for j in range(order + 1):
+            R[i, j] = 1.0 if i == 0 else ((i - 1 - factor * j) / i if j > 0 else 0.0)
+    for i in range(1, order + 1):
+        for j in range(order + 1):
+            R[i, j] *= R[i - 1, j]
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
+def _change_D(D, order, factor, R, Ru, RU, tmp):
+    """D[:order + 1] <- (R U)^T D[:order + 1]: the differences for the step h * factor."""
+    _compute_R(order, factor, R)
+    _compute_R(order, 1.0, Ru)
+    m = order + 1
+    n = D.shape[1]
+    for i in range(m):
+        for j in range(m):
+            acc = 0.0
+            for q in range(m):
+                acc += R[i, q] * Ru[q, j]
+            RU[i, j] = acc
+    for i in range(m):
+        for k in range(n):
+            tmp[i, k] = 0.0
+        for j in range(m):
+            cji = RU[j, i]
+            if cji != 0.0:
+                for k in range(n):
+                    tmp[i, k] += cji * D[j, k]
+    for i in range(m):
+        for k in range(n):
+            D[i, k] = tmp[i, k]
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy", inline="always")
+def _lin_solve(W, b, U, c, nb_, bs, zbuf):
+    """U[0] <- (I - c J)^-1 b with W = (I/c - J)^-1."""
+    if nb_ > 0:
+        _solve_arrow(W, b, U, 0, nb_, bs, zbuf)
+    else:
+        _matvec_row(W, b, U, 0)
+    inv = 1.0 / c
+    for k in range(b.size):
+        U[0, k] *= inv
+
+
+@nb.njit(_SIGNATURE, cache=True, error_model="numpy")
+def integrate_bdf(
+    rhs, jac, use_jac, color_ptr, color_cols, pattern, dfdt, time_mode, events, n_events, directions, handler,
+    t0, t1, y0, p, t_eval, rtol, atol, h_max, h_init, max_steps, tstops, max_events,
+    A, C, c_, d_, m_, e_, H, gamma_, order_, error_order, controller, arrow_nb, arrow_bs,
+):
+    """Integrate y' = rhs(t, y, p) from t0 to t1 by the NDF; the contract of solver_kernel.integrate."""
+    n = y0.size
+    n_out = t_eval.size
+    n_stops = tstops.size
+    out = np.empty((n_out, n))
+    stats = np.zeros(N_STATS, np.int64)
+    ev_t = np.full(max(max_events, 0), np.nan)
+    ev_idx = np.full(max(max_events, 0), -1, np.int64)
+    ev_dir = np.zeros(max(max_events, 0), np.int64)
+    n_ev = 0
+
+    y = y0.copy()
+    t = t0
+    f = np.empty(n)
+    J = np.zeros((n, n))
+    W = np.empty((n, n))
+    piv = np.empty(n, np.int64)
+    row = np.empty(n)
+    tP = np.empty((2 * max(arrow_bs, 1), max(arrow_nb, arrow_bs, 1)))
+    tQ = np.empty((max(arrow_nb, 1), max(arrow_bs, 1)))
+    zbuf = np.empty(n)
+    ft = np.zeros(n)
+    U = np.empty((1, n))
+    D = np.zeros((MAX_ORDER + 3, n))
+    R = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    Ru = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    RU = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    tmp = np.empty((MAX_ORDER + 1, n))
+    ypred = np.empty(n)
+    psi = np.empty(n)
+    ynew = np.empty(n)
+    fpred = np.empty(n)
+    dsum = np.empty(n)
+    bvec = np.empty(n)
+    scale = np.empty(n)
+    errvec = np.zeros(n)
+    ytmp = np.empty(n)
+    ftmp = np.empty(n)
+    dlt = np.empty(n)
+    yint = np.empty(n)
+    ne = max(n_events, 1)
+    g0 = np.zeros(ne)
+    g1 = np.zeros(ne)
+    gbuf = np.zeros(ne)
+    typ = np.empty(n)
+    for k in range(n):
+        typ[k] = atol[k] / rtol[k] if rtol[k] > 0.0 else 0.0
+    rt_min = 1.0
+    for k in range(n):
+        if rtol[k] > 0.0:
+            rt_min = min(rt_min, rtol[k])
+    newton_tol = max(10.0 * _EPS / rt_min, min(0.03, math.sqrt(rt_min)))
+    dt_scale = abs(t1 - t0)
+
+    ie = 0
+    while ie < n_out and t_eval[ie] <= t0:
+        for k in range(n):
+            out[ie, k] = y[k]
+        ie += 1
+    ks = 0
+    while ks < n_stops and tstops[ks] <= t0:
+        ks += 1
+
+    status = OK
+    fail_comp = -1
+    restart = True
+    first_segment = True
+    h = 0.0
+    order = 1
+    n_equal = 0
+    lu_ok = False
+    jac_current = False
+    c_lu = 0.0
+    n_attempts = 0
+    nonfinite_prev = False
+    t_seg_start = t0
+    safety = 0.9
+
+    while t < t1:
+        is_stop = ks < n_stops and tstops[ks] < t1
+        t_seg_end = tstops[ks] if is_stop else t1
+        t_cap = np.nextafter(t_seg_end, -np.inf) if is_stop else np.inf
+
+        if restart:
+            rhs(t, y, p, f)
+            stats[ST_RHS] += 1
+            bad = _first_nonfinite(f)
+            if bad >= 0:
+                status = NON_FINITE
+                fail_comp = bad
+                break
+            if n_events > 0:
+                events(t, y, p, g0)
+                stats[ST_EVENT_EVALS] += 1
+            if first_segment and h_init > 0.0:
+                h = min(h_init, h_max)
+            else:
+                h = _initial_step(rhs, t, y, p, f, rtol, atol, 1, h_max, t_seg_end - t, ytmp, ftmp)
+                stats[ST_RHS] += 1
+            first_segment = False
+            for k in range(n):
+                D[0, k] = y[k]
+                D[1, k] = h * f[k]
+            for i in range(2, MAX_ORDER + 3):
+                for k in range(n):
+                    D[i, k] = 0.0
+            order = 1
+            n_equal = 0
+            stats[ST_RHS] += _jacobian(rhs, jac, use_jac, dfdt, 1, t, y, p, f, J, ft, typ, t, t_cap, dt_scale,
+                                       ytmp, ftmp, dlt, color_ptr, color_cols, pattern)
+            stats[ST_JAC] += 1
+            jac_current = True
+            lu_ok = False
+            t_seg_start = t
+            stats[ST_RESTARTS] += 1
+            restart = False
+
+        # ---- one step: attempts until accepted --------------------------------------
+        dist = t_seg_end - t
+        land = False
+        if h > h_max:
+            _change_D(D, order, h_max / h, R, Ru, RU, tmp)
+            h = h_max
+            n_equal = 0
+        if dist <= h or dist <= 1.01 * h:
+            # land exactly on the segment end (stretching the step by at most 1 %)
+            _change_D(D, order, dist / h, R, Ru, RU, tmp)
+            h = dist
+            n_equal = 0
+            land = True
+        if land and not (dist > 10.0 * _EPS * abs(t_seg_end)):
+            t = t_seg_end  # within rounding of the stop: step onto it
+            while ie < n_out and t_eval[ie] <= t:
+                for k in range(n):
+                    out[ie, k] = y[k]
+                ie += 1
+            if is_stop:
+                ks += 1
+                if handler(t, y, p, -ks, 0) != 0:
+                    status = STOPPED
+                    break
+                restart = True
+                continue
+            break
+        if not (h > 10.0 * _EPS * abs(t)) or h < 1e-300:
+            status = NON_FINITE if nonfinite_prev else STEP_UNDERFLOW
+            if not nonfinite_prev and n_attempts > 0:
+                fail_comp = _worst(errvec)
+            break
+        n_attempts += 1
+        if n_attempts > max_steps:
+            status = MAX_STEPS
+            fail_comp = _worst(errvec) if n_attempts > 1 else -1
+            break
+
+        t_new = t_seg_end if land else t + h
+        t_f = min(t_new, t_cap)  # a right-continuous input at a tstop is not seen early
+        for k in range(n):
+            acc = 0.0
+            for j in range(order + 1):
+                acc += D[j, k]
+            ypred[k] = acc
+            scale[k] = atol[k] + rtol[k] * abs(acc)
+        al = _ALPHA[order]
+        for k in range(n):
+            acc = 0.0
+            for j in range(1, order + 1):
+                acc += _GAMMA[j] * D[j, k]
+            psi[k] = acc / al
+        cc = h / al
+
+        converged = False
+        n_iter = 0
+        while True:
+            if not lu_ok or c_lu != cc:
+                stats[ST_LU] += 1
+                if not _factor_any(J, cc, 1.0, W, piv, row, arrow_nb, arrow_bs, tP, tQ):
+                    break  # singular iteration matrix: treated as a failed iteration
+                lu_ok = True
+                c_lu = cc
+            for k in range(n):
+                ynew[k] = ypred[k]
+                dsum[k] = 0.0
+            dy_old = -1.0
+            for it in range(NEWTON_MAXITER):
+                n_iter = it + 1
+                rhs(t_f, ynew, p, f)
+                stats[ST_RHS] += 1
+                if _first_nonfinite(f) >= 0:
+                    nonfinite_prev = True
+                    break
+                for k in range(n):
+                    bvec[k] = cc * f[k] - psi[k] - dsum[k]
+                _lin_solve(W, bvec, U, cc, arrow_nb, arrow_bs, zbuf)
+                for k in range(n):
+                    errvec[k] = U[0, k]
+                dy_norm = _norm(errvec, scale)
+                rate = dy_norm / dy_old if dy_old > 0.0 else -1.0
+                if rate >= 0.0 and (rate >= 1.0 or rate ** (NEWTON_MAXITER - it) / (1.0 - rate) * dy_norm > newton_tol):
+                    break
+                for k in range(n):
+                    ynew[k] += U[0, k]
+                    dsum[k] += U[0, k]
+                if dy_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dy_norm < newton_tol):
+                    converged = True
+                    break
+                dy_old = dy_norm
+            if converged or jac_current:
+                break
+            # a stale Jacobian: evaluate it at the prediction and iterate again
+            rhs(t_f, ypred, p, fpred)
+            stats[ST_RHS] += 1
+            if _first_nonfinite(fpred) >= 0:
+                nonfinite_prev = True
+                break
+            stats[ST_RHS] += _jacobian(rhs, jac, use_jac, dfdt, 1, t_f, ypred, p, fpred, J, ft, typ, t_seg_start,
+                                       t_cap, dt_scale, ytmp, ftmp, dlt, color_ptr, color_cols, pattern)
+            stats[ST_JAC] += 1
+            jac_current = True
+            lu_ok = False
+            bad_j = False
+            for i in range(n):
+                for j in range(n):
+                    if not math.isfinite(J[i, j]):
+                        bad_j = True
+            if bad_j:
+                break
+
+        if not converged:
+            stats[ST_REJECTED] += 1
+            _change_D(D, order, 0.5, R, Ru, RU, tmp)
+            h *= 0.5
+            n_equal = 0
+            continue
+
+        safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
+        for k in range(n):
+            scale[k] = atol[k] + rtol[k] * abs(ynew[k])
+            errvec[k] = _ERROR_CONST[order] * dsum[k] / scale[k]
+        err = 0.0
+        for k in range(n):
+            err += errvec[k] * errvec[k]
+        err = math.sqrt(err / n)
+        if err > 1.0:
+            stats[ST_REJECTED] += 1
+            fac = max(MIN_FACTOR, safety * err ** (-1.0 / (order + 1)))
+            _change_D(D, order, fac, R, Ru, RU, tmp)
+            h *= fac
+            n_equal = 0
+            continue
+
+        # ---- accepted ---------------------------------------------------------------
+        nonfinite_prev = False
+        jac_current = False
+        for k in range(n):
+            D[order + 2, k] = dsum[k] - D[order + 1, k]
+            D[order + 1, k] = dsum[k]
+        for i in range(order, -1, -1):
+            for k in range(n):
+                D[i, k] += D[i + 1, k]
+        n_equal += 1
+        t_old = t
+
+        ev_k = -1
+        ev_dirn = 0
+        th_ev = 2.0
+        if n_events > 0:
+            events(t_new, ynew, p, g1)
+            stats[ST_EVENT_EVALS] += 1
+            tol_th = 1e-12 * max(abs(t_new), h) / h
+            for k in range(n_events):
+                gl = g0[k]
+                gr = g1[k]
+                if gl == 0.0 or not math.isfinite(gl) or not math.isfinite(gr):
+                    continue
+                if _crossed(gl, gr):
+                    dr = 1 if gl < 0.0 else -1
+                    if directions[k] != 0 and directions[k] != dr:
+                        continue
+                    th = _locate(events, k, t_old, h, y, ynew, D, p, gl, gr, tol_th, yint, gbuf, stats, order)
+                    if th < th_ev:
+                        th_ev = th
+                        ev_k = k
+                        ev_dirn = dr
+        t_end_step = t_new
+        if ev_k >= 0 and th_ev < 1.0:
+            t_end_step = t_old + th_ev * h
+            if not (t_end_step > t_old):
+                t_end_step = np.nextafter(t_old, np.inf)
+        # outputs in (t_old, t_end_step]
+        while ie < n_out and t_eval[ie] <= t_end_step:
+            dense_bdf((t_eval[ie] - t_old) / h, D, order, yint)
+            for k in range(n):
+                out[ie, k] = yint[k]
+            ie += 1
+        stats[ST_STEPS] += 1
+
+        if ev_k >= 0:
+            if th_ev < 1.0:
+                dense_bdf((t_end_step - t_old) / h, D, order, yint)
+                for k in range(n):
+                    y[k] = yint[k]
+            else:
+                for k in range(n):
+                    y[k] = ynew[k]
+            t = t_end_step
+            if n_ev < max_events:
+                ev_t[n_ev] = t
+                ev_idx[n_ev] = ev_k
+                ev_dir[n_ev] = ev_dirn
+            n_ev += 1
+            stats[ST_EVENTS] += 1
+            if handler(t, y, p, ev_k, ev_dirn) != 0:
+                status = STOPPED
+                break
+            if is_stop and t == t_seg_end:
+                ks += 1
+                if handler(t, y, p, -ks, 0) != 0:
+                    status = STOPPED
+                    break
+            restart = True
+            continue
+
+        t = t_new
+        for k in range(n):
+            y[k] = ynew[k]
+        if n_events > 0:
+            for k in range(n_events):
+                g0[k] = g1[k]
+        if land:
+            if is_stop:
+                ks += 1
+                if handler(t, y, p, -ks, 0) != 0:
+                    status = STOPPED
+                    break
+                restart = True
+                continue
+            break
+
+        # order and step size after order + 1 steps of equal size (scipy's rule)
+        if n_equal < order + 1:
+            continue
+        em = np.inf
+        if order > 1:
+            for k in range(n):
+                errvec[k] = _ERROR_CONST[order - 1] * D[order, k]
+            em = _norm(errvec, scale)
+        ep = np.inf
+        if order < MAX_ORDER:
+            for k in range(n):
+                errvec[k] = _ERROR_CONST[order + 1] * D[order + 2, k]
+            ep = _norm(errvec, scale)
+        f_m = em ** (-1.0 / order) if em > 0.0 else np.inf
+        f_0 = err ** (-1.0 / (order + 1)) if err > 0.0 else np.inf
+        f_p = ep ** (-1.0 / (order + 2)) if ep > 0.0 else np.inf
+        best = f_0
+        d_order = 0
+        if f_m > best:
+            best = f_m
+            d_order = -1
+        if f_p > best:
+            best = f_p
+            d_order = 1
+        order += d_order
+        fac = min(MAX_FACTOR, safety * best)
+        _change_D(D, order, fac, R, Ru, RU, tmp)
+        h *= fac
+        n_equal = 0
+
+    for i in range(ie, n_out):
+        for k in range(n):
+            out[i, k] = np.nan
+    if status == OK or status == STOPPED:
+        fail_comp = -1
+    return out, ie, t, y, status, fail_comp, h, stats, ev_t, ev_idx, ev_dir, n_ev

@@ -55,6 +55,21 @@ def test_dynamic_case_reports_finite_counters(quick_results, name):
     assert set(r["targets_met"]) <= set(r["targets"])
 
 
+@pytest.mark.parametrize("name", DYNAMIC)
+def test_dynamic_case_reports_the_bdf_alongside(quick_results, name):
+    """The same case by the compiled BDF: its own counters (Jacobians reused over several
+    steps, fewer rhs calls per step than a Rodas5P step), its error against the same
+    converged reference within the case's tolerance band, its ratio to the same LSODA run."""
+    r = quick_results[name]
+    assert r["bdf_steps"] > 0 and r["bdf_jacobian_evaluations"] < r["bdf_steps"]
+    assert r["bdf_lu_factorisations"] < r["bdf_steps"] + r["bdf_rejected"] + 1
+    assert r["bdf_rhs_evaluations"] < 5 * (r["bdf_steps"] + r["bdf_rejected"])
+    assert r["bdf_speedup_vs_lsoda"] == pytest.approx(r["lsoda_wall_time"] / r["bdf_wall_time"])
+    stroke = 0.5 if name.startswith("industrial") else 52 * 0.0254
+    assert r["bdf_max_error"] < 300 * r["rtol"] * stroke
+    assert set(r["bdf_targets_met"]) <= set(r["targets"])
+
+
 def test_chirp_case_is_the_specified_reference(quick_results):
     """industrial-chirp follows 0.15 m + 0.05 m sin(2 pi (0.5 + 0.5 t) t) (quick: the first second)."""
     case = next(c for c in bench.CASES if c.name == "industrial-chirp")

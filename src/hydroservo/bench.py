@@ -223,13 +223,20 @@ def lsoda_metrics(ls, wall: float, t_end: float) -> dict:
 
 
 def check_targets(out: dict, targets: dict) -> dict:
-    """Add ``targets`` and ``targets_met`` (only for the fields present) to a result dict."""
-    checks = {}
-    for key, (rel, val) in targets.items():
-        if key in out and out[key] is not None and math.isfinite(out[key]):
-            checks[key] = bool(out[key] >= val if rel == ">=" else out[key] <= val)
+    """Add ``targets`` and ``targets_met`` (only for the fields present) to a result dict, and
+    ``bdf_targets_met``: the same targets on the BDF's fields (``bdf_<name>``) where present."""
+    def met(prefix: str) -> dict:
+        checks = {}
+        for key, (rel, val) in targets.items():
+            v = out.get(prefix + key)
+            if v is not None and math.isfinite(v):
+                checks[key] = bool(v >= val if rel == ">=" else v <= val)
+        return checks
+
     out["targets"] = {k: f"{rel} {val:g}" for k, (rel, val) in targets.items()}
-    out["targets_met"] = checks
+    out["targets_met"] = met("")
+    if any(k.startswith("bdf_") for k in out):
+        out["bdf_targets_met"] = met("bdf_")
     return out
 
 

@@ -61,6 +61,9 @@ MAX_ORDER = 5
 NEWTON_MAXITER = 4
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
+#: step increases below this factor are skipped (the iteration matrix stays factored; the
+#: rule of CVODE's eta thresholds -- Hindmarsh et al., ACM TOMS 31, 2005 -- rather than scipy's)
+KEEP_BELOW = 1.2
 # Shampine & Reichelt 1997, Table 1 (NDF kappa; kappa = 0 at order 5 as in ode15s)
 _KAPPA = np.array([0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0])
 _GAMMA = np.concatenate((np.zeros(1), np.cumsum(1.0 / np.arange(1, MAX_ORDER + 1))))
@@ -93,16 +96,16 @@ def _compute_R(order, factor, R):
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
 def _change_D(D, order, factor, R, Ru, RU, tmp):
-    """D[:order + 1] <- (R U)^T D[:order + 1]: the differences for the step h * factor."""
+    """D[:order + 1] <- (R U)^T D[:order + 1]: the differences for the step h * factor.
+    ``Ru[order]`` holds U = R(order, 1), which depends on the order only (precomputed)."""
     _compute_R(order, factor, R)
-    _compute_R(order, 1.0, Ru)
     m = order + 1
     n = D.shape[1]
     for i in range(m):
         for j in range(m):
             acc = 0.0
             for q in range(m):
-                acc += R[i, q] * Ru[q, j]
+                acc += R[i, q] * Ru[order, q, j]
             RU[i, j] = acc
     for i in range(m):
         for k in range(n):
@@ -160,7 +163,9 @@ def integrate_bdf(
     U = np.empty((1, n))
     D = np.zeros((MAX_ORDER + 3, n))
     R = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
-    Ru = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    Ru = np.empty((MAX_ORDER + 1, MAX_ORDER + 1, MAX_ORDER + 1))  # U = R(k, 1) of each order k
+    for k in range(1, MAX_ORDER + 1):
+        _compute_R(k, 1.0, Ru[k])
     RU = np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
     tmp = np.empty((MAX_ORDER + 1, n))
     ypred = np.empty(n)
@@ -333,8 +338,12 @@ def integrate_bdf(
                     errvec[k] = U[0, k]
                 dy_norm = _norm(errvec, scale)
                 rate = dy_norm / dy_old if dy_old > 0.0 else -1.0
-                if rate >= 0.0 and (rate >= 1.0 or rate ** (NEWTON_MAXITER - it) / (1.0 - rate) * dy_norm > newton_tol):
-                    break
+                if rate >= 0.0:
+                    rpow = rate
+                    for _ in range(NEWTON_MAXITER - it - 1):
+                        rpow *= rate
+                    if rate >= 1.0 or rpow / (1.0 - rate) * dy_norm > newton_tol:
+                        break
                 for k in range(n):
                     ynew[k] += U[0, k]
                     dsum[k] += U[0, k]
@@ -498,8 +507,10 @@ def integrate_bdf(
         if f_p > best:
             best = f_p
             d_order = 1
-        order += d_order
         fac = min(MAX_FACTOR, safety * best)
+        if d_order == 0 and 1.0 <= fac < KEEP_BELOW:
+            continue  # a marginal increase is not worth a new factorisation: keep h (and count on)
+        order += d_order
         _change_D(D, order, fac, R, Ru, RU, tmp)
         h *= fac
         n_equal = 0

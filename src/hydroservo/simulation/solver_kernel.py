@@ -77,7 +77,8 @@ _FM_DOT = {"contract", "nsz", "arcp", "reassoc"}  # dot products may be reordere
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
 def gj_invert(a, piv, row):
-    """Invert ``a`` in place (Gauss-Jordan, partial pivoting). False if singular."""
+    """Invert ``a`` in place (Gauss-Jordan, partial pivoting). False if singular.
+    (``row`` is unused scratch, kept in the signature of the callers.)"""
     n = a.shape[0]
     for k in range(n):
         p = k
@@ -98,16 +99,16 @@ def gj_invert(a, piv, row):
         pk = 1.0 / a[k, k]
         a[k, k] = 1.0
         for j in range(n):
-            v = a[k, j] * pk
-            a[k, j] = v
-            row[j] = v
+            a[k, j] *= pk
+        # the pivot row is read in place (rows i != k never overlap it): a copy into `row`
+        # first cost ~40 % of the inversion at n = 8
         for i in range(n):
             if i != k:
                 f = a[i, k]
-                a[i, k] = 0.0
                 if f != 0.0:
+                    a[i, k] = 0.0
                     for j in range(n):
-                        a[i, j] -= f * row[j]
+                        a[i, j] -= f * a[k, j]
     for k in range(n - 1, -1, -1):
         p = piv[k]
         if p != k:
@@ -385,47 +386,50 @@ def _factor_arrow(J, h, gamma, W, piv, row, nb_, bs, tP, tQ):
     Costs O(nb^2 n + n bs^2) instead of O(n^3).  False if singular."""
     n = J.shape[0]
     fac = 1.0 / (h * gamma)
-    for i in range(n):
+    nblk = (n - nb_) // bs
+    # only the entries the factorisation reads: the border rows and columns and the blocks
+    for i in range(nb_):
         for j in range(n):
             W[i, j] = -J[i, j]
         W[i, i] += fac
-    nblk = (n - nb_) // bs
     tD = tP[bs:2 * bs, 0:bs]   # contiguous scratch rows below the P buffer (see integrate)
     tC = tP[0:bs, 0:nb_]
+    # Products below run with the column index innermost: independent accumulators that
+    # pipeline and vectorise (a dot product innermost is one dependent chain per entry).
     for k in range(nblk):
         o = nb_ + k * bs
-        # D_k^-1 on a contiguous copy
+        # D_k^-1 on a contiguous copy; C_k and B_k copies
         for i in range(bs):
             for j in range(bs):
-                tD[i, j] = W[o + i, o + j]
+                tD[i, j] = -J[o + i, o + j]
+            tD[i, i] += fac
+            for j in range(nb_):
+                tC[i, j] = -J[o + i, j]
         if not gj_invert(tD, piv, row):
             return False
-        # C_k and B_k copies
-        for i in range(bs):
-            for j in range(nb_):
-                tC[i, j] = W[o + i, j]
         for i in range(nb_):
             for j in range(bs):
                 tQ[i, j] = W[i, o + j]
         # P_k = D_k^-1 C_k (into W below the border)
         for i in range(bs):
             for j in range(nb_):
-                acc = 0.0
-                for l in range(bs):
-                    acc += tD[i, l] * tC[l, j]
-                W[o + i, j] = acc
+                W[o + i, j] = 0.0
+            for l in range(bs):
+                dil = tD[i, l]
+                if dil != 0.0:
+                    for j in range(nb_):
+                        W[o + i, j] += dil * tC[l, j]
         # S -= B_k P_k ;  Q_k = B_k D_k^-1 (into W right of the border); D_k^-1 on the diagonal
         for i in range(nb_):
-            for j in range(nb_):
-                acc = 0.0
-                for l in range(bs):
-                    acc += tQ[i, l] * W[o + l, j]
-                W[i, j] -= acc
             for j in range(bs):
-                acc = 0.0
-                for l in range(bs):
-                    acc += tQ[i, l] * tD[l, j]
-                W[i, o + j] = acc
+                W[i, o + j] = 0.0
+            for l in range(bs):
+                q = tQ[i, l]
+                if q != 0.0:
+                    for j in range(nb_):
+                        W[i, j] -= q * W[o + l, j]
+                    for j in range(bs):
+                        W[i, o + j] += q * tD[l, j]
         for i in range(bs):
             for j in range(bs):
                 W[o + i, o + j] = tD[i, j]

@@ -23,7 +23,7 @@ from hydroservo.simulation import column_groups, rhs_function, solve, solve_scip
 # --- problems ------------------------------------------------------------------
 
 
-@rhs_function
+@rhs_function(allocation_free=True)
 def vdp(t, y, p, d):
     d[0] = y[1]
     d[1] = p[0] * (1.0 - y[0] * y[0]) * y[1] - y[0]
@@ -53,7 +53,7 @@ HYD_P = np.array(
 )
 
 
-@rhs_function
+@rhs_function(allocation_free=True)
 def hydraulic6(t, y, p, d):
     A, m, b, k, beta, VA, VB, Kq, Kc, wv, zv, Kp, xr, t_on, t_off = (
         p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14]
@@ -69,7 +69,7 @@ def hydraulic6(t, y, p, d):
     d[5] = wv * wv * (xs_cmd - xs) - 2.0 * zv * wv * vs
 
 
-@rhs_function
+@rhs_function(allocation_free=True)
 def hydraulic60(t, y, p, d):
     # ten 6-state channels sharing a payload-like coupling through their positions
     nc = y.size // 6
@@ -163,7 +163,7 @@ def best_of(fn, repeat):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the 60-state problem")
-    ap.add_argument("--methods", default="rodas5p,rodas4")
+    ap.add_argument("--methods", default="rodas5p,rodas4,bdf")
     args = ap.parse_args()
 
     t = time.perf_counter()

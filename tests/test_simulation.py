@@ -352,3 +352,17 @@ def test_table_interpolation_is_numpys():
         assert got == pytest.approx(np.interp(t, ts, vs), abs=1e-15)
     p[L.P_N_FORCE_TABLE] = 0
     assert M.table_lookup(0.5, p, L.P_N_FORCE_TABLE, L.P_FORCE_TABLE_T, L.P_FORCE_TABLE_F) == 0.0
+
+
+def test_bdf_method_agrees_with_rodas5p_and_bad_method_exits_2(s500):
+    """`--method bdf` runs the same scenario on the BDF kernel: the same response to the
+    tolerance band; an unknown method is a clear input error (exit 2, no traceback)."""
+    a = simulate(s500, "sine", {"frequency": "2 Hz", "cycles": "2", "amplitude": "2 in"}, rtol=1e-7)
+    b = simulate(s500, "sine", {"frequency": "2 Hz", "cycles": "2", "amplitude": "2 in"}, rtol=1e-7, method="bdf")
+    assert np.max(np.abs(a.column("x") - b.column("x"))) < 2e-5 * a.channel.get("stroke")
+    assert a.metrics["gain_db"] == pytest.approx(b.metrics["gain_db"], abs=0.01)
+    with pytest.raises(InputError):
+        simulate(s500, "step", method="euler")
+    r = subprocess.run(CLI + ["simulate", str(S500), "--scenario", "step", "--method", "euler"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "method" in r.stderr and "Traceback" not in r.stderr

@@ -669,3 +669,24 @@ def test_bdf_arrow_factorisation_and_failures():
     assert np.all(np.isfinite(r.y[: r.n_valid])) and np.all(np.isnan(r.y[r.n_valid:]))
     r = solve(vdp_rhs, None, 0.0, 2000.0, [2.0, 0.0], [1000.0], None, max_steps=50, method="bdf")
     assert r.status == MAX_STEPS
+
+
+def test_allocation_free_functions_are_passed_by_cached_address():
+    """An allocation-free model function goes to the kernel by its compiled address, looked up
+    once; other dispatchers pass unchanged; one that allocates does not compile."""
+    from hydroservo.simulation.solver_types import by_address
+
+    @rhs_function(allocation_free=True)
+    def decay(t, y, p, d):
+        d[0] = -p[0] * y[0]
+
+    w1, w2 = by_address(decay), by_address(decay)
+    assert w1 is w2 and w1.__wrapper_address__() > 0
+    assert by_address(ramp_rhs) is ramp_rhs  # compiled with the runtime: passed as it is
+    r = solve(decay, None, 0.0, 1.0, [1.0], [2.0], [0.0, 1.0], rtol=1e-10, atol=1e-12, autonomous=True)
+    assert r.y[-1, 0] == pytest.approx(math.exp(-2.0), rel=1e-8)
+    with pytest.raises(Exception):
+        @rhs_function(allocation_free=True)
+        def allocating(t, y, p, d):
+            tmp = np.zeros(1)
+            d[0] = tmp[0]

@@ -61,9 +61,11 @@ MAX_ORDER = 5
 NEWTON_MAXITER = 4
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
-#: step increases below this factor are skipped (the iteration matrix stays factored; the
-#: rule of CVODE's eta thresholds -- Hindmarsh et al., ACM TOMS 31, 2005 -- rather than scipy's)
-KEEP_BELOW = 1.2
+#: step increases below this factor are skipped (the iteration matrix stays factored): CVODE's
+#: threshold THRESH = 1.5 (Hindmarsh et al., ACM TOMS 31, 2005, Sec. 2.1) -- scipy changes the
+#: step at every opportunity; on industrial-chirp 1.5 gave 2 % fewer factorisations than 1.2
+#: and a smaller error (5.9e-7 against 8.7e-7 m), series500-chirp 1.4e-5 against 3.4e-5 m
+KEEP_BELOW = 1.5
 # Shampine & Reichelt 1997, Table 1 (NDF kappa; kappa = 0 at order 5 as in ode15s)
 _KAPPA = np.array([0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0])
 _GAMMA = np.concatenate((np.zeros(1), np.cumsum(1.0 / np.arange(1, MAX_ORDER + 1))))

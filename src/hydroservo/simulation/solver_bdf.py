@@ -3,8 +3,9 @@ Rosenbrock kernel (``solve(..., method="bdf")``).
 
 Method: the numerical differentiation formulas of orders 1-5 in backward-difference form
 with quasi-constant step size (Shampine & Reichelt, "The MATLAB ODE suite", SIAM J. Sci.
-Comput. 18, 1997, Sec. 2.3 -- the ``ode15s`` method; the same algorithm as scipy's
-``BDF``, whose constants and order/step rules are used unchanged): predictor from the
+Comput. 18, 1997, Sec. 2.3 -- the ``ode15s`` method; the algorithm, constants and order/step
+rules of scipy's ``BDF``, except that a step increase below 1.5x is skipped, as in CVODE,
+so the iteration matrix stays factored): predictor from the
 differences, simplified Newton iteration on ``(I - c J) dy = c f - psi - d`` with
 ``c = h / alpha_k``, error estimate ``error_const_k * d``, order raised or lowered after
 k + 1 steps of equal size.  The Jacobian is kept until a Newton iteration fails to

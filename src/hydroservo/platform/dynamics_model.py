@@ -79,16 +79,15 @@ _VJ = 500   # geometry: upper-joint velocities v + w x r_i (18)
 WS_MAIN, WS_CMD, WS_FD, WS_JAC = 0, 1, 2, 3
 
 
-@_jit_view
-def workspace(p, k):
+def workspace_array(p, k):
+    """Workspace k of the scratch area in p (a view).  Python callers use this function;
+    compiled code the inlined :data:`workspace` (without the runtime a view cannot be
+    returned from a called function)."""
     o = D.PP_SCRATCH + k * D.WS_SIZE
     return p[o:o + D.WS_SIZE]
 
 
-def workspace_array(p: np.ndarray, k: int) -> np.ndarray:
-    """:func:`workspace` for Python callers (the compiled one is inlined, view-returning)."""
-    o = D.PP_SCRATCH + k * D.WS_SIZE
-    return p[o:o + D.WS_SIZE]
+workspace = _jit_view(workspace_array)
 
 
 @_jit

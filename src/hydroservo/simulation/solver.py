@@ -94,6 +94,8 @@ def check_method(method: str) -> str:
     if key not in METHODS:
         raise InputError("method", method, f"is not a known method; expected one of {', '.join(METHODS)}")
     return key
+
+
 _CONTROLLERS = {"pi": 0, "predictive": 1}
 
 

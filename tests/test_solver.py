@@ -550,11 +550,10 @@ def test_second_process_loads_everything_from_cache(tmp_path):
     assert float(seconds) < 5.0  # generous for CI; ~1 s on the development machine
 
 
-def test_arrow_structured_factorisation_matches_dense_and_expm():
-    """A bordered block-diagonal linear system (border 4, three blocks of 3): the Schur-complement
-    factorisation gives the dense result to rounding, and both the matrix exponential."""
-    rng = np.random.default_rng(42)
-    nb_, bs, nblk = 4, 3, 3
+def _arrow_system(nb_, bs, nblk, seed=42):
+    """A stable linear system with a bordered block-diagonal matrix (border nb_, nblk blocks
+    of bs), stiff in the blocks, and a random initial state."""
+    rng = np.random.default_rng(seed)
     n = nb_ + bs * nblk
     A = rng.normal(size=(n, n))
     for k in range(nblk):
@@ -563,7 +562,14 @@ def test_arrow_structured_factorisation_matches_dense_and_expm():
                 A[nb_ + k * bs:nb_ + (k + 1) * bs, nb_ + kk * bs:nb_ + (kk + 1) * bs] = 0.0
     A -= (np.max(np.real(np.linalg.eigvals(A))) + 1.0) * np.eye(n)   # stable
     A[nb_:, nb_:] -= 50.0 * np.eye(n - nb_)                         # and stiff in the blocks
-    y0 = rng.normal(size=n)
+    return A, rng.normal(size=n)
+
+
+def test_arrow_structured_factorisation_matches_dense_and_expm():
+    """A bordered block-diagonal linear system (border 4, three blocks of 3): the Schur-complement
+    factorisation gives the dense result to rounding, and both the matrix exponential."""
+    nb_, bs = 4, 3
+    A, y0 = _arrow_system(nb_, bs, 3)
     te = np.linspace(0.0, 2.0, 11)
     dense = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-10, atol=1e-12, autonomous=True)
     arrow = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-10, atol=1e-12, autonomous=True,
@@ -645,17 +651,8 @@ def test_bdf_tstops_events_and_handlers():
 
 
 def test_bdf_arrow_factorisation_and_failures():
-    rng = np.random.default_rng(42)
-    nb_, bs, nblk = 4, 3, 3
-    n = nb_ + bs * nblk
-    A = rng.normal(size=(n, n))
-    for k in range(nblk):
-        for kk in range(nblk):
-            if k != kk:
-                A[nb_ + k * bs:nb_ + (k + 1) * bs, nb_ + kk * bs:nb_ + (kk + 1) * bs] = 0.0
-    A -= (np.max(np.real(np.linalg.eigvals(A))) + 1.0) * np.eye(n)
-    A[nb_:, nb_:] -= 50.0 * np.eye(n - nb_)
-    y0 = rng.normal(size=n)
+    nb_, bs = 4, 3
+    A, y0 = _arrow_system(nb_, bs, 3)
     te = np.linspace(0.0, 2.0, 11)
     dense = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-10, atol=1e-12, method="bdf")
     arrow = solve(linear_rhs, linear_jac, 0.0, 2.0, y0, A.ravel(), te, rtol=1e-10, atol=1e-12, method="bdf",

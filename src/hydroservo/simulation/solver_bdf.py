@@ -49,10 +49,10 @@ from .solver_kernel import (
     _crossed,
     _factor_any,
     _first_nonfinite,
-    _initial_step,
     _jacobian,
     _locate,
     _matvec_row,
+    _restart,
     _solve_arrow,
     _worst,
     dense_bdf,
@@ -227,21 +227,12 @@ def integrate_bdf(
         t_cap = np.nextafter(t_seg_end, -np.inf) if is_stop else np.inf
 
         if restart:
-            rhs(t, y, p, f)
-            stats[ST_RHS] += 1
-            bad = _first_nonfinite(f)
+            h, bad = _restart(rhs, events, n_events, t, y, p, f, g0, stats, first_segment, h_init, h_max, rtol,
+                              atol, 1, t_seg_end - t, ytmp, ftmp)
             if bad >= 0:
                 status = NON_FINITE
                 fail_comp = bad
                 break
-            if n_events > 0:
-                events(t, y, p, g0)
-                stats[ST_EVENT_EVALS] += 1
-            if first_segment and h_init > 0.0:
-                h = min(h_init, h_max)
-            else:
-                h = _initial_step(rhs, t, y, p, f, rtol, atol, 1, h_max, t_seg_end - t, ytmp, ftmp)
-                stats[ST_RHS] += 1
             first_segment = False
             for k in range(n):
                 D[0, k] = y[k]

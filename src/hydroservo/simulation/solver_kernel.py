@@ -293,6 +293,26 @@ def _initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, dist, ytmp, ftmp):
     return min(100.0 * h0, h1, h_max, dist)
 
 
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
+def _restart(rhs, events, n_events, t, y, p, f0, g0, stats, use_h_init, h_init, h_max, rtol, atol, order, dist,
+             ytmp, ftmp):
+    """At the start and every restart (tstop, event): f0 = f(t, y), the switching functions
+    into g0 and the first step (``h_init`` on the first segment if given, else Hairer's
+    estimate for a method of ``order``).  Returns (h, index of a non-finite f0 entry or -1)."""
+    rhs(t, y, p, f0)
+    stats[ST_RHS] += 1
+    bad = _first_nonfinite(f0)
+    if bad >= 0:
+        return 0.0, bad
+    if n_events > 0:
+        events(t, y, p, g0)
+        stats[ST_EVENT_EVALS] += 1
+    if use_h_init and h_init > 0.0:
+        return min(h_init, h_max), -1
+    stats[ST_RHS] += 1
+    return _initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, dist, ytmp, ftmp), -1
+
+
 @nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
 def _ros_step(rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, nb_, bs, zbuf):
     """One Rosenbrock step with W^-1 given. Writes y_1 to ynew. Returns rhs calls.
@@ -721,21 +741,12 @@ def integrate(
         t_cap = np.nextafter(t_seg_end, -np.inf) if is_stop else np.inf
 
         if restart:
-            rhs(t, y, p, f0)
-            stats[ST_RHS] += 1
-            bad = _first_nonfinite(f0)
+            h, bad = _restart(rhs, events, n_events, t, y, p, f0, g0, stats, first_segment, h_init, h_max, rtol,
+                              atol, order, t_seg_end - t, ytmp, ftmp)
             if bad >= 0:
                 status = NON_FINITE
                 fail_comp = bad
                 break
-            if n_events > 0:
-                events(t, y, p, g0)
-                stats[ST_EVENT_EVALS] += 1
-            if first_segment and h_init > 0.0:
-                h = min(h_init, h_max)
-            else:
-                h = _initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, t_seg_end - t, ytmp, ftmp)
-                stats[ST_RHS] += 1
             first_segment = False
             errold = 1.0
             n_acc_seg = 0

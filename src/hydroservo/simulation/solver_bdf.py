@@ -34,7 +34,6 @@ from .solver_kernel import (
     N_STATS,
     NON_FINITE,
     OK,
-    ST_EVENT_EVALS,
     ST_EVENTS,
     ST_JAC,
     ST_LU,
@@ -46,11 +45,10 @@ from .solver_kernel import (
     STOPPED,
     _EPS,
     _SIGNATURE,
-    _crossed,
     _factor_any,
+    _first_event,
     _first_nonfinite,
     _jacobian,
-    _locate,
     _matvec_row,
     _restart,
     _solve_arrow,
@@ -401,27 +399,8 @@ def integrate_bdf(
         n_equal += 1
         t_old = t
 
-        ev_k = -1
-        ev_dirn = 0
-        th_ev = 2.0
-        if n_events > 0:
-            events(t_new, ynew, p, g1)
-            stats[ST_EVENT_EVALS] += 1
-            tol_th = 1e-12 * max(abs(t_new), h) / h
-            for k in range(n_events):
-                gl = g0[k]
-                gr = g1[k]
-                if gl == 0.0 or not math.isfinite(gl) or not math.isfinite(gr):
-                    continue
-                if _crossed(gl, gr):
-                    dr = 1 if gl < 0.0 else -1
-                    if directions[k] != 0 and directions[k] != dr:
-                        continue
-                    th = _locate(events, k, t_old, h, y, ynew, D, p, gl, gr, tol_th, yint, gbuf, stats, order)
-                    if th < th_ev:
-                        th_ev = th
-                        ev_k = k
-                        ev_dirn = dr
+        ev_k, ev_dirn, th_ev = _first_event(events, n_events, directions, t_old, h, t_new, y, ynew, D, p, g0, g1,
+                                            yint, gbuf, stats, order)
         t_end_step = t_new
         if ev_k >= 0 and th_ev < 1.0:
             t_end_step = t_old + th_ev * h

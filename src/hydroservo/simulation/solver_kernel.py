@@ -550,6 +550,37 @@ def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats, bd
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
+def _first_event(events, n_events, directions, t, h, t_new, y, ynew, K, p, g0, g1, yint, gbuf, stats, bdf_order):
+    """The first state event in the step (t, t_new = t + h], y -> ynew, on the continuous
+    output K (``bdf_order``: see :func:`_locate`): (index, direction, theta) of the earliest
+    crossing of a switching function in its allowed direction, or (-1, 0, 2.0) for none.
+    g0 holds the functions at t; g1 receives them at t_new."""
+    ev_k = -1
+    ev_dirn = 0
+    th_ev = 2.0
+    if n_events == 0:
+        return ev_k, ev_dirn, th_ev
+    events(t_new, ynew, p, g1)
+    stats[ST_EVENT_EVALS] += 1
+    tol_th = 1e-12 * max(abs(t_new), h) / h
+    for k in range(n_events):
+        gl = g0[k]
+        gr = g1[k]
+        if gl == 0.0 or not math.isfinite(gl) or not math.isfinite(gr):
+            continue
+        if _crossed(gl, gr):
+            dr = 1 if gl < 0.0 else -1
+            if directions[k] != 0 and directions[k] != dr:
+                continue
+            th = _locate(events, k, t, h, y, ynew, K, p, gl, gr, tol_th, yint, gbuf, stats, bdf_order)
+            if th < th_ev:
+                th_ev = th
+                ev_k = k
+                ev_dirn = dr
+    return ev_k, ev_dirn, th_ev
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _same_signs(g1, g2, n_events, k, g_ref_k):
     for j in range(n_events):
         if j == k:
@@ -863,27 +894,8 @@ def integrate(
                             K[q, k] += hqj * U[j, k]
 
         # state events
-        ev_k = -1
-        ev_dirn = 0
-        th_ev = 2.0
-        if n_events > 0:
-            events(t_new, ynew, p, g1)
-            stats[ST_EVENT_EVALS] += 1
-            tol_th = 1e-12 * max(abs(t_new), hs) / hs
-            for k in range(n_events):
-                gl = g0[k]
-                gr = g1[k]
-                if gl == 0.0 or not math.isfinite(gl) or not math.isfinite(gr):
-                    continue
-                if _crossed(gl, gr):
-                    dr = 1 if gl < 0.0 else -1
-                    if directions[k] != 0 and directions[k] != dr:
-                        continue
-                    th = _locate(events, k, t, hs, y, ynew, K, p, gl, gr, tol_th, yint, gbuf, stats, 0)
-                    if th < th_ev:
-                        th_ev = th
-                        ev_k = k
-                        ev_dirn = dr
+        ev_k, ev_dirn, th_ev = _first_event(events, n_events, directions, t, hs, t_new, y, ynew, K, p, g0, g1,
+                                            yint, gbuf, stats, 0)
 
         if ev_k >= 0:
             # end the step at the crossing: state from a re-integration of the

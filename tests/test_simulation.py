@@ -5,6 +5,7 @@ import json
 import math
 import subprocess
 import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -254,6 +255,42 @@ def test_cli_simulate_json_out_and_plot(tmp_path):
     meta = json.loads(table.schema.metadata[b"hydroservo"])
     assert meta["units"]["p1"] == "Pa" and table.num_rows > 100
     assert fig.stat().st_size > 10_000
+
+
+def test_cli_simulate_start_path_stays_light():
+    """`hydroservo simulate` loads neither scipy.optimize (~0.3 s) nor dask (~0.2 s, which pint
+    probes for): the issue's < 2 s second start.  The initial state comes from Newton's method
+    on the analytic Jacobian (the least-squares fallback is not needed for these designs)."""
+    code = textwrap.dedent(f"""
+        import sys
+        from hydroservo.cli.main import app
+        try:
+            app(["simulate", {str(S500)!r}, "--scenario", "step", "--duration", "0.2 s", "--json"])
+        except SystemExit as e:
+            assert e.code in (0, None), e.code
+        heavy = sorted(m for m in ("scipy.optimize", "dask", "matplotlib", "pandas") if m in sys.modules)
+        print("HEAVY", heavy)
+    """)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "HEAVY []" in r.stdout, r.stdout[-400:]
+
+
+def test_equilibrium_newton_matches_least_squares(monkeypatch):
+    """The Newton-first initial state equals the one of the global least-squares fit and the
+    same polish (forced here by an impossible acceptance threshold), held and moving."""
+    import hydroservo.simulation.run as run_mod
+
+    for path in (S500, INDUSTRIAL_STEP_PATH):
+        ch = Channel.from_design(load_design(path))
+        x0 = 0.3 * ch.get("stroke")
+        for hold, v0 in ((True, 0.0), (False, 0.0)):
+            monkeypatch.setattr(run_mod, "EQUILIBRIUM_RESIDUAL", 1e-9)
+            y_newton = equilibrium(ch, x0, hold=hold, v0=v0)
+            monkeypatch.setattr(run_mod, "EQUILIBRIUM_RESIDUAL", -1.0)  # always take the fallback
+            y_lsq = equilibrium(ch, x0, hold=hold, v0=v0)
+            scale = np.array([ch.get("stroke") if i == L.Y_X else max(abs(y_lsq[i]), 1.0) for i in range(L.N_STATES)])
+            np.testing.assert_allclose(y_newton / scale, y_lsq / scale, rtol=0, atol=1e-9)
 
 
 def test_cli_simulate_bad_parameter_exit_2():

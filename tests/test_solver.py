@@ -668,6 +668,50 @@ def test_bdf_arrow_factorisation_and_failures():
     assert r.status == MAX_STEPS
 
 
+def test_direct_call_checks_its_arguments():
+    """The kernels are called through their compiled entry point (no per-call type dispatch);
+    an argument of any other type goes through numba's dispatcher, which converts or refuses
+    it: never to the entry point unchecked."""
+    import numba as nb
+    from numba import types
+
+    from hydroservo.simulation.solver_types import RHS_TYPE, DirectCall, by_address
+
+    @nb.njit(types.float64(RHS_TYPE, types.float64[::1], types.int64))
+    def first_rate(f, y, i):
+        d = np.empty(y.size)
+        f(0.0, y, y, d)
+        return d[i]
+
+    @rhs_function(allocation_free=True)
+    def negate(t, y, p, d):
+        for k in range(y.size):
+            d[k] = -p[k]
+
+    @nb.cfunc(types.void(types.float64, types.float64[::1]))
+    def wrong_signature(t, y):
+        pass
+
+    call = DirectCall(first_rate)
+    y = np.arange(1.0, 5.0)
+    assert call(by_address(negate), y, 2) == -3.0
+    dispatched = []
+
+    def spy(*args):
+        dispatched.append(args)
+        return first_rate(*args)
+
+    call.dispatcher = spy
+    assert call(by_address(negate), y, 1) == -2.0 and not dispatched  # the entry point, checked
+    assert call(negate, y, 0) == -1.0 and len(dispatched) == 1  # a dispatcher: numba converts it
+    for bad in (y[::2], y.astype(np.float32), y.reshape(2, 2), list(y)):
+        with pytest.raises(TypeError):
+            call(by_address(negate), bad, 0)
+    with pytest.raises(TypeError):
+        call(wrong_signature, y, 0)
+    assert len(dispatched) == 6
+
+
 def test_allocation_free_functions_are_passed_by_cached_address():
     """An allocation-free model function goes to the kernel by its compiled address, looked up
     once; other dispatchers pass unchanged; one that allocates does not compile."""

@@ -9,12 +9,31 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from functools import lru_cache
 from typing import Any
 
-import pint
-
 from hydroservo.errors import InputError
+
+
+def _import_pint():
+    # pint imports dask (~0.1-0.2 s) only to let Quantity wrap dask arrays, which this package
+    # never does; hide dask while pint loads (a None entry in sys.modules makes pint's probe
+    # find nothing) so that every CLI start does not pay for it.  The studies import dask
+    # themselves afterwards, unaffected.
+    hide = "dask" not in sys.modules
+    if hide:
+        sys.modules["dask"] = None  # type: ignore[assignment]
+    try:
+        import pint as _pint
+    finally:
+        if hide:
+            del sys.modules["dask"]
+    return _pint
+
+
+pint = _import_pint()
+
 
 def _make_registry() -> pint.UnitRegistry:
     # pint's on-disk cache of the parsed definitions cuts start-up from ~0.35 s to ~0.03 s;

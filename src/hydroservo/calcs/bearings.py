@@ -30,7 +30,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from hydroservo.calcs.registry import O, Q, T, calc
 from hydroservo.errors import InputError
@@ -259,6 +258,8 @@ def max_force_locus(speed_parameter: float, T_ratio: float, L_ratio: float) -> t
     hi = 1.0 - 1e-12
     if slope(hi) > 0:
         return 1.0, float(single_bearing_force_coefficient(1.0, T_ratio, L_ratio, speed_parameter))
+    from scipy.optimize import brentq  # lazily: keeps the CLI start light
+
     e = brentq(slope, 0.0, hi, xtol=1e-13)
     return e, float(single_bearing_force_coefficient(e, T_ratio, L_ratio, speed_parameter))
 

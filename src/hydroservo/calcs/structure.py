@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from hydroservo.calcs.registry import I, N, O, Q, calc
 from hydroservo.errors import CalculationError, InputError
@@ -523,6 +522,8 @@ def secant_critical_stress(eccentricity, outer_fibre, radius_of_gyration, effect
     hi = top * (1.0 - 1e-12)
     if f(hi) < 0.0:  # cannot happen (sec -> inf at Euler; s -> S_y with sec >= 1)
         return hi
+    from scipy.optimize import brentq  # lazily: keeps the CLI start light
+
     return brentq(f, 0.0, hi, xtol=1e-9 * top, rtol=1e-12)
 
 

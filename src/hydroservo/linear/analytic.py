@@ -40,7 +40,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from hydroservo.calcs import performance as perf
 from hydroservo.calcs.valve import edge_opening, regularized_orifice_flow
@@ -379,6 +378,8 @@ def _side_residuals(xv, p1, p2, ch):
 def _pressures_at(xv: float, ch) -> tuple[float, float]:
     """Steady port pressures (no motion) at spool xv: each side's net inflow zero."""
     ps, pr = ch.get("supply_pressure"), ch.get("return_pressure")
+    from scipy.optimize import brentq  # lazily, as everywhere on the CLI's start path
+
     lo, hi = pr - 0.5 * (ps - pr), ps + 0.5 * (ps - pr)
     p1 = p2 = 0.5 * (ps + pr)
     for _ in range(200):  # Gauss-Seidel on two monotone residuals (contraction: the valve and leakage dominate C_i)
@@ -403,6 +404,8 @@ def operating_point(channel, position: float) -> tuple[float, float, float]:
     def force_residual(xv):
         p1, p2 = _pressures_at(xv, channel)
         return a1 * p1 - a2 * p2 - f_req
+
+    from scipy.optimize import brentq
 
     lo, hi = force_residual(-1.0), force_residual(1.0)
     if not lo < 0.0 < hi:
@@ -642,6 +645,8 @@ def notch_frequency(k1: float, k2: float, k3: float = 0.0, actuator=None, f_lo: 
     interior = np.nonzero((m[1:-1] < m[:-2]) & (m[1:-1] <= m[2:]))[0] + 1
     if interior.size == 0:
         return None
+    from scipy.optimize import minimize_scalar
+
     best = None
     for k in interior:
         res = minimize_scalar(mag, bounds=(lf[k - 1], lf[k + 1]), method="bounded", options={"xatol": 1e-12})

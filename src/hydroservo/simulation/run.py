@@ -13,7 +13,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from hydroservo.errors import HydroservoError
 from hydroservo.simulation import channel_model as M
@@ -191,6 +190,16 @@ def _jacobian(ch: Channel, y: np.ndarray, t: float = 0.0) -> np.ndarray:
     return J
 
 
+#: Newton's answer is taken without the least-squares fallback when its scaled residual
+#: (rates / scale_r, 2-norm) is below this and its last step below 1e-12 of the scales.
+EQUILIBRIUM_RESIDUAL = 1e-9
+
+
+def _scaled_residual(derivs, y: np.ndarray, resid, scale_r: np.ndarray) -> float:
+    r = derivs(y)[list(resid)] / scale_r
+    return float(np.linalg.norm(r)) if np.all(np.isfinite(r)) else math.inf
+
+
 def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: float = 0.0) -> np.ndarray:
     """Initial state at position ``x0``.
 
@@ -234,10 +243,23 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
         yy[unknown] = u * scale_u
         return _derivs(work, yy, t)[resid] / scale_r
 
-    sol = least_squares(fun, y[unknown] / scale_u, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000)
-    y[unknown] = sol.x * scale_u
-    y, _ = newton_polish(lambda yy: _derivs(work, yy, t), lambda yy: _jacobian(work, yy, t), y, unknown, resid,
-                         scale_u, scale_r)
+    def derivs(yy):
+        return _derivs(work, yy, t)
+
+    def jacobian(yy):
+        return _jacobian(work, yy, t)
+
+    # Newton on the analytic Jacobian from the guess converges in a few iterations for a
+    # healthy design; the global least-squares fit (scipy.optimize, ~0.3 s to import) is the
+    # fallback when it does not, followed by the same polish.
+    y_n, step = newton_polish(derivs, jacobian, y, unknown, resid, scale_u, scale_r)
+    if not (step < 1e-12 and _scaled_residual(derivs, y_n, resid, scale_r) < EQUILIBRIUM_RESIDUAL):
+        from scipy.optimize import least_squares
+
+        sol = least_squares(fun, y[unknown] / scale_u, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000)
+        y[unknown] = sol.x * scale_u
+        y_n, _ = newton_polish(derivs, jacobian, y, unknown, resid, scale_u, scale_r)
+    y = y_n
     if hold:
         # controller memory at rest: lead output = its input, hysteresis output = the current
         aux = np.empty(L.N_AUX)

@@ -42,6 +42,7 @@ from .solver_tableaus import TABLEAUS
 from .solver_types import (
     CONTINUE,
     STOP,
+    DirectCall,
     by_address,
     continue_at_event,
     no_dfdt,
@@ -203,12 +204,16 @@ class SolveResult:
 
 
 def _as_vector(name: str, value, n: int) -> np.ndarray:
+    if isinstance(value, (float, int)) and not isinstance(value, bool):  # the common case, checked as a scalar
+        if not math.isfinite(value):
+            raise InputError(name, value, "must be finite")
+        return np.full(n, float(value))
     arr = np.asarray(value, dtype=np.float64)
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
         raise InputError(name, value, f"must be a scalar or have one value per state ({n})")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise InputError(name, value, "must be finite")
     return np.ascontiguousarray(arr)
 
@@ -251,6 +256,17 @@ def _dense_groups(n: int) -> tuple:
     if n not in _DENSE_GROUPS:
         _DENSE_GROUPS[n] = (np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64), np.ones((n, n), bool))
     return _DENSE_GROUPS[n]
+
+
+_DIRECT: dict = {}
+
+
+def _direct(kernel) -> DirectCall:
+    """The kernel called through its compiled entry point (:class:`DirectCall`, one per kernel)."""
+    hit = _DIRECT.get(kernel)
+    if hit is None:
+        hit = _DIRECT[kernel] = DirectCall(kernel)
+    return hit
 
 
 def _check_compiled(name: str, fn) -> None:
@@ -384,7 +400,7 @@ def solve(
     n = y0a.size
     if n == 0:
         raise InputError("y0", y0, "must have at least one state")
-    if not np.all(np.isfinite(y0a)):
+    if not np.isfinite(y0a).all():
         raise InputError("y0", y0, "must be finite")
     if copy_p:
         pa = np.ascontiguousarray(np.asarray(p, dtype=np.float64).ravel().copy())
@@ -401,16 +417,17 @@ def solve(
         te = np.array([t0, t1])
     else:
         te = np.ascontiguousarray(np.asarray(t_eval, dtype=np.float64).ravel())
-        if te.size and (np.any(np.diff(te) < 0) or te[0] < t0 or te[-1] > t1 or not np.all(np.isfinite(te))):
+        # one pass: a NaN fails ">=" wherever it is, an infinity the end points
+        if te.size and not (te[0] >= t0 and te[-1] <= t1 and (te[1:] >= te[:-1]).all()):
             raise InputError("t_eval", f"[{te[0]:g} .. {te[-1]:g}] ({te.size} values)", f"must be increasing within [{t0}, {t1}]")
 
     rt = _as_vector("rtol", rtol, n)
     at = _as_vector("atol", atol, n)
-    if np.any(rt < 0) or np.any(rt > 1):
+    if rt.min() < 0 or rt.max() > 1:
         raise InputError("rtol", rtol, "must be within [0, 1]")
-    if np.any((rt > 0) & (rt < 1e-14)):
+    if rt[rt > 0].min(initial=1.0) < 1e-14:
         raise InputError("rtol", rtol, "must be at least 1e-14 (double precision limit)")
-    if np.any(at <= 0):
+    if at.min() <= 0:
         raise InputError("atol", atol, "must be positive")
 
     h_max = float(h_max)
@@ -468,11 +485,12 @@ def solve(
         if arrow_nb < 1 or arrow_bs < 1 or (n - arrow_nb) % arrow_bs or arrow_nb >= n:
             raise InputError("arrow", arrow, f"must be (border, block) with border >= 1 and {n} - border a multiple of block")
     if check_method(method) == "bdf":
-        from .solver_bdf import integrate_bdf as kernel  # the tableau arguments are ignored
+        from .solver_bdf import integrate_bdf  # the tableau arguments are ignored
 
+        kernel = _direct(integrate_bdf)
         A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays("rodas5p")
     else:
-        kernel = integrate
+        kernel = _direct(integrate)
         A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays(method)
     start = time.perf_counter()
     (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = kernel(

@@ -180,7 +180,8 @@ def integrate_bdf(
     ytmp = np.empty(n)
     ftmp = np.empty(n)
     dlt = np.empty(n)
-    yint = np.empty(n)
+    yrow = np.empty((1, n))  # one-row buffer for the event search (see solver_kernel._dense)
+    yint = yrow[0]
     ne = max(n_events, 1)
     g0 = np.zeros(ne)
     g1 = np.zeros(ne)
@@ -400,7 +401,7 @@ def integrate_bdf(
         t_old = t
 
         ev_k, ev_dirn, th_ev = _first_event(events, n_events, directions, t_old, h, t_new, y, ynew, D, p, g0, g1,
-                                            yint, gbuf, stats, order)
+                                            yrow, gbuf, stats, order)
         t_end_step = t_new
         if ev_k >= 0 and th_ev < 1.0:
             t_end_step = t_old + th_ev * h

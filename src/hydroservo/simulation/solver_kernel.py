@@ -155,15 +155,28 @@ def _worst(errvec):
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy", inline="always")
-def _dense(theta, y0, y1, K, out):
-    """Continuous output y(t_n + theta h) of the last step."""
+def _dense(theta, y0, y1, K, out, r):
+    """Continuous output y(t_n + theta h) of the last step, written into row ``r`` of ``out``
+    (the output table; a one-row buffer where a vector is wanted).  The polynomial in theta
+    is spelled out for the tableaus' two and three coefficient rows: a loop of variable
+    length per state is ~3x slower (36 vs 10 ns per output time at 8 states), which was a
+    third of a 10,001-sample run (docs/performance.md)."""
     nq = K.shape[0]
     th1 = 1.0 - theta
-    for k in range(y0.size):
-        acc = K[nq - 1, k]
-        for q in range(nq - 2, -1, -1):
-            acc = K[q, k] + theta * acc
-        out[k] = th1 * y0[k] + theta * (y1[k] + th1 * acc)
+    if nq == 3:  # Rodas5P
+        for k in range(y0.size):
+            acc = K[0, k] + theta * (K[1, k] + theta * K[2, k])
+            out[r, k] = th1 * y0[k] + theta * (y1[k] + th1 * acc)
+    elif nq == 2:  # Rodas4
+        for k in range(y0.size):
+            acc = K[0, k] + theta * K[1, k]
+            out[r, k] = th1 * y0[k] + theta * (y1[k] + th1 * acc)
+    else:
+        for k in range(y0.size):
+            acc = K[nq - 1, k]
+            for q in range(nq - 2, -1, -1):
+                acc = K[q, k] + theta * acc
+            out[r, k] = th1 * y0[k] + theta * (y1[k] + th1 * acc)
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy", inline="always")
@@ -501,13 +514,15 @@ def _crossed(g_ref, g):
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
-def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats, bdf_order):
+def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yrow, gbuf, stats, bdf_order):
     """Illinois (modified regula falsi) for the first crossing of g_k in the step.
 
     Works on theta in [0, 1] on the dense output (the Rosenbrock interpolant of K, or with
     ``bdf_order`` > 0 the BDF interpolant of the differences in K); returns theta of the
-    right end of the final bracket, where g_k has crossed (or is zero).
+    right end of the final bracket, where g_k has crossed (or is zero).  ``yrow``: a one-row
+    scratch array.
     """
+    yint = yrow[0]
     a = 0.0
     b = 1.0
     fa = gl
@@ -525,7 +540,7 @@ def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats, bd
         if bdf_order > 0:
             dense_bdf(th, K, bdf_order, yint)
         else:
-            _dense(th, y0, y1, K, yint)
+            _dense(th, y0, y1, K, yrow, 0)
         events(t + th * h, yint, p, gbuf)
         stats[ST_EVENT_EVALS] += 1
         gm = gbuf[k]
@@ -550,7 +565,7 @@ def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yint, gbuf, stats, bd
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
-def _first_event(events, n_events, directions, t, h, t_new, y, ynew, K, p, g0, g1, yint, gbuf, stats, bdf_order):
+def _first_event(events, n_events, directions, t, h, t_new, y, ynew, K, p, g0, g1, yrow, gbuf, stats, bdf_order):
     """The first state event in the step (t, t_new = t + h], y -> ynew, on the continuous
     output K (``bdf_order``: see :func:`_locate`): (index, direction, theta) of the earliest
     crossing of a switching function in its allowed direction, or (-1, 0, 2.0) for none.
@@ -572,7 +587,7 @@ def _first_event(events, n_events, directions, t, h, t_new, y, ynew, K, p, g0, g
             dr = 1 if gl < 0.0 else -1
             if directions[k] != 0 and directions[k] != dr:
                 continue
-            th = _locate(events, k, t, h, y, ynew, K, p, gl, gr, tol_th, yint, gbuf, stats, bdf_order)
+            th = _locate(events, k, t, h, y, ynew, K, p, gl, gr, tol_th, yrow, gbuf, stats, bdf_order)
             if th < th_ev:
                 th_ev = th
                 ev_k = k
@@ -719,8 +734,10 @@ def integrate(
     ytmp = np.empty(n)
     ftmp = np.empty(n)
     ynew = np.empty(n)
-    yint = np.empty(n)
-    yev = np.empty(n)
+    yrow = np.empty((1, n))  # one-row buffers for the dense output (_dense writes rows)
+    yint = yrow[0]
+    yevrow = np.empty((1, n))
+    yev = yevrow[0]
     errvec = np.zeros(n)
     dlt = np.empty(n)
     ne = max(n_events, 1)
@@ -895,7 +912,7 @@ def integrate(
 
         # state events
         ev_k, ev_dirn, th_ev = _first_event(events, n_events, directions, t, hs, t_new, y, ynew, K, p, g0, g1,
-                                            yint, gbuf, stats, 0)
+                                            yrow, gbuf, stats, 0)
 
         if ev_k >= 0:
             # end the step at the crossing: state from a re-integration of the
@@ -909,7 +926,7 @@ def integrate(
                 t_ev = t + th_ev * hs
                 if not (t_ev > t):
                     t_ev = np.nextafter(t, np.inf)
-                _dense(th_ev, y, ynew, K, yev)
+                _dense(th_ev, y, ynew, K, yevrow, 0)
                 he = t_ev - t
                 stats[ST_LU] += 1
                 if he > 10.0 * _EPS * abs(t) and _factor_any(J, he, gamma, W, piv, row, arrow_nb, arrow_bs, tP, tQ):
@@ -931,9 +948,7 @@ def integrate(
                     for k in range(n):
                         out[ie, k] = yev[k]
                 else:
-                    _dense((t_eval[ie] - t) / hs, y, ynew, K, yint)
-                    for k in range(n):
-                        out[ie, k] = yint[k]
+                    _dense((t_eval[ie] - t) / hs, y, ynew, K, out, ie)
                 ie += 1
             stats[ST_STEPS] += 1
             t = t_ev
@@ -964,9 +979,7 @@ def integrate(
                 for k in range(n):
                     out[ie, k] = ynew[k]
             else:
-                _dense((t_eval[ie] - t) / hs, y, ynew, K, yint)
-                for k in range(n):
-                    out[ie, k] = yint[k]
+                _dense((t_eval[ie] - t) / hs, y, ynew, K, out, ie)
             ie += 1
 
         stats[ST_STEPS] += 1

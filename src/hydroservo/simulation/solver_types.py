@@ -26,7 +26,9 @@ parameter vector, which event handlers may modify)::
 from __future__ import annotations
 
 import numba as nb
+import numpy as np
 from numba import types
+from numba.core.ccallback import CFunc
 from numba.core.types.function_type import WrapperAddressProtocol
 from numba.experimental.function_type import _get_wrapper_address
 
@@ -119,6 +121,67 @@ def by_address(fn):
         hit = (fn, _Address(_get_wrapper_address(fn, sig), sig))
         _BY_ADDRESS[key] = hit
     return hit[1]
+
+
+class DirectCall:
+    """Call a dispatcher compiled for exactly one signature through its compiled entry point.
+
+    A numba dispatcher resolves the type of every argument on every call before it picks
+    the compiled version; for the solver kernels (37 arguments, five of them functions
+    whose ``typeof`` builds a ``FunctionType`` each time) that costs ~90 us per call, half of
+    a short simulation's fixed cost (docs/performance.md).  The compiled entry point skips
+    the resolution but trusts its arguments, so each array is checked here (type, dtype,
+    rank, C order: ~0.2 us), and each function must be a compiled function of exactly the
+    declared signature (a :func:`by_address` address or a ``cfunc``); any other argument goes
+    through the dispatcher, which converts it or raises numba's usual ``TypeError``.  Scalars
+    are converted with checks by the entry point itself.
+    """
+
+    def __init__(self, dispatcher):
+        self.dispatcher = dispatcher
+        self._entry = None
+        self._arrays: tuple = ()
+        self._checked: dict = {}  # (position, id) -> function whose signature matched
+
+    def _resolve(self) -> None:
+        ovs = self.dispatcher.overloads
+        if len(ovs) != 1:  # pragma: no cover - the kernels are compiled for one signature
+            self._entry = self.dispatcher
+            return
+        (sig, cres), = ovs.items()
+        self._arrays = tuple((i, np.dtype(t.dtype.name), t.ndim) for i, t in enumerate(sig)
+                             if isinstance(t, types.Array) and t.layout == "C")
+        self._functions = tuple((i, t.signature) for i, t in enumerate(sig) if isinstance(t, types.FunctionType))
+        if len(self._arrays) + len(self._functions) + sum(isinstance(t, (types.Integer, types.Float)) for t in sig) \
+                != len(sig):  # pragma: no cover - an argument type this class does not check
+            self._entry = self.dispatcher
+            return
+        self._entry = cres.entry_point
+
+    def __call__(self, *args):
+        if self._entry is None:
+            self._resolve()
+        for i, dt, nd in self._arrays:
+            a = args[i]
+            if not (type(a) is np.ndarray and a.dtype == dt and a.ndim == nd and a.flags.c_contiguous):
+                return self.dispatcher(*args)
+        checked = self._checked
+        for i, sig in self._functions:
+            fn = args[i]
+            if checked.get((i, id(fn))) is not fn:  # numba's Signature.__eq__ is slow: check once
+                if _signature_of(fn) != sig:
+                    return self.dispatcher(*args)
+                checked[(i, id(fn))] = fn
+        return self._entry(*args)
+
+
+def _signature_of(fn):
+    """The signature of a compiled function known to carry exactly one, else None."""
+    if isinstance(fn, _Address):
+        return fn._signature
+    if isinstance(fn, CFunc):
+        return fn._sig
+    return None
 
 
 # --- stand-ins for the optional functions --------------------------------

@@ -129,3 +129,39 @@ def test_cli_bench_json_quick_batch():
 def test_cli_bench_rejects_unknown_case():
     res = CliRunner().invoke(app, ["bench", "--case", "no-such-case"])
     assert res.exit_code == 2
+
+
+def test_best_of_samples_short_and_long_runs_by_the_same_rule():
+    """The compiled solver and LSODA are timed by one rule: a short call is repeated until
+    SHORT_RUN_BUDGET_S of calls (at most MAX_REPEATS), a long one at least `repeats` times
+    unless that passes LONG_RUN_BUDGET_S; the fastest call is returned (fake wall times)."""
+    class Fake:
+        success = True
+
+        def __init__(self, wall):
+            self.wall_time = wall
+
+    def sampler(walls):
+        calls = []
+
+        def once():
+            w = walls[len(calls) % len(walls)]
+            calls.append(w)
+            return Fake(w), w
+
+        return once, calls
+
+    once, calls = sampler([2e-3, 1e-3, 3e-3])  # 2 ms on average: ~125 calls fill 0.25 s
+    res, wall = bench.best_of(once, 5)
+    assert wall == 1e-3 and res.wall_time == 1e-3
+    assert sum(calls) >= bench.SHORT_RUN_BUDGET_S and sum(calls[:-1]) < bench.SHORT_RUN_BUDGET_S
+    once, calls = sampler([1e-6])
+    bench.best_of(once, 5)
+    assert len(calls) == bench.MAX_REPEATS
+    once, calls = sampler([1.2, 1.0])  # long calls: stop once the long budget is spent
+    assert bench.best_of(once, 5)[1] == 1.0 and len(calls) == 3
+    once, calls = sampler([0.5])
+    assert bench.best_of(once, 3)[1] == 0.5 and len(calls) == 3
+    # the LSODA wrapper applies the same rule to a ScipyResult-like object
+    seq = iter([Fake(0.3), Fake(0.2), Fake(0.4)])
+    assert bench.best_reference_run(lambda: next(seq), 3).wall_time == 0.2

@@ -4,7 +4,7 @@ Each channel case simulates a scenario on a design at a stated tolerance and
 reports, measured in the same process:
 
 * ``realtime_factor``: simulated seconds per wall-clock second of the compiled
-  solver (best of several repeats of the ``solve()`` call, Python overhead
+  solver (best of repeated ``solve()`` calls, :func:`best_of`; Python overhead
   included; the scenario's preparation and the diagnostic outputs excluded);
 * the solver's counters: ``steps``, ``rejected``, ``rhs_evaluations``,
   ``jacobian_evaluations``, ``lu_factorisations`` (inversions of W),
@@ -17,8 +17,9 @@ reports, measured in the same process:
 * ``lsoda_wall_time``, ``lsoda_steps``, ``lsoda_rhs_evaluations``,
   ``lsoda_realtime_factor`` and ``speedup_vs_lsoda``: scipy's LSODA on the
   same right-hand side (the same compiled function, called from Python, with
-  LSODA's own finite-difference Jacobian) at the same rtol/atol, and the
-  ratio of wall times;
+  LSODA's own finite-difference Jacobian) at the same rtol/atol, timed by the
+  same best-of rule as the compiled solver (:func:`best_of`), and the ratio of
+  wall times;
 * ``speedup_vs_lsoda_equal_accuracy`` (full runs only): LSODA tightened
   (rtol / 10^k) until its position error is no larger than the compiled
   solver's, and the ratio then.
@@ -201,15 +202,44 @@ def bdf_metrics(res, wall: float, t_end: float, error: float | None, lsoda_wall:
     return out
 
 
-def best_of(solve_once, repeats: int):
-    """(result, wall) of the fastest of ``repeats`` calls of ``solve_once() -> (result, wall)``."""
+#: Timing rule shared by the compiled solvers and the LSODA reference (timeit's "autorange"
+#: idea): the best of at least ``repeats`` calls (fewer when they pass LONG_RUN_BUDGET_S),
+#: and more while all calls so far took under SHORT_RUN_BUDGET_S (at most MAX_REPEATS).  A
+#: 1 ms solve and a 20 ms one both get sampled for about the same wall time, so the
+#: machine's noise (calls of the same code vary 1.5-2x on the shared VM) flatters neither.
+SHORT_RUN_BUDGET_S = 0.25
+LONG_RUN_BUDGET_S = 3.0
+MAX_REPEATS = 200
+
+
+def best_of(solve_once, repeats: int = 3):
+    """(result, wall) of the fastest call of ``solve_once() -> (result, wall)`` by the timing
+    rule above; a failed result raises (``raise_for_status``) or, for a scipy result, ends
+    the sampling."""
     best = None
-    for _ in range(repeats):
+    spent = 0.0
+    count = 0
+    while True:
         res, wall = solve_once()
-        res.raise_for_status()
+        count += 1
+        spent += wall
+        if hasattr(res, "raise_for_status"):
+            res.raise_for_status()
         if best is None or wall < best[1]:
             best = (res, wall)
+        if not getattr(res, "success", True):
+            break
+        more_min = count < repeats and spent < LONG_RUN_BUDGET_S
+        more_short = spent < SHORT_RUN_BUDGET_S and count < MAX_REPEATS
+        if not (more_min or more_short):
+            break
     return best
+
+
+def best_reference_run(solve_once, repeats: int = 3):
+    """The fastest ``ScipyResult`` of ``solve_once()`` (LSODA) by the same timing rule as the
+    compiled solver's (:func:`best_of`)."""
+    return best_of(lambda: (lambda r: (r, r.wall_time))(solve_once()), repeats)[0]
 
 
 def lsoda_metrics(ls, wall: float, t_end: float) -> dict:
@@ -270,8 +300,9 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
     if lsoda:
         from hydroservo.simulation.solver_reference import solve_scipy
 
-        ls = solve_scipy(M.rhs, 0.0, t_end, st.y0[active], p, t_eval=st.t_eval, method="LSODA", rtol=case.rtol,
-                         atol=tolerances(st.channel, case.rtol)[active], tstops=tstops)
+        ls = best_reference_run(lambda: solve_scipy(
+            M.rhs, 0.0, t_end, st.y0[active], p, t_eval=st.t_eval, method="LSODA", rtol=case.rtol,
+            atol=tolerances(st.channel, case.rtol)[active], tstops=tstops), repeats=repeats)
         out |= lsoda_metrics(ls, wall, t_end)
         lsoda_wall = ls.wall_time
         if reference:

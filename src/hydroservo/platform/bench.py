@@ -56,7 +56,7 @@ def _solve(model, y0, t_end, t_eval, rtol, method="rodas5p"):
 
 
 def run_platform_case(case: str, quick: bool = False) -> dict:
-    from hydroservo.bench import bdf_metrics, best_of, check_targets, lsoda_metrics, solver_metrics
+    from hydroservo.bench import bdf_metrics, best_of, best_reference_run, check_targets, lsoda_metrics, solver_metrics
 
     model, y0, t_end, t_eval = _prepare(case, quick)
     rtol = 1e-6
@@ -83,8 +83,8 @@ def run_platform_case(case: str, quick: bool = False) -> dict:
 
         p = model.p.copy()
         p[D.PP_EVENTS_ON] = 0.0
-        ls = solve_scipy(DM.rhs, 0.0, t_end, y0, p, t_eval=t_eval, method="LSODA", rtol=rtol,
-                         atol=model.tolerances(rtol))
+        ls = best_reference_run(lambda: solve_scipy(DM.rhs, 0.0, t_end, y0, p, t_eval=t_eval, method="LSODA",
+                                                    rtol=rtol, atol=model.tolerances(rtol)), repeats)
         out |= lsoda_metrics(ls, wall, t_end)
         out["lsoda_max_error"] = float(np.max(np.abs(ls.y[:, 2] - ref.y[:, 2])))
         lsoda_wall = ls.wall_time

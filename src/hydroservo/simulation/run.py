@@ -297,11 +297,11 @@ def solve_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray,
     pf = ch.get("pf_time")
     if 0 < pf < t_end and (tstops is None or pf not in list(tstops)):
         tstops = sorted(set(list(tstops or []) + [pf]))  # the failure is a discontinuity
-    t0 = time.perf_counter()
-    res = solve(M.rhs, M.jac, 0.0, t_end, y0[active], p, t_eval=t_eval, rtol=rtol, atol=tolerances(ch, rtol)[active],
+    y0_active, atol, names = y0[active], tolerances(ch, rtol)[active], [L.STATE_NAMES[i] for i in active]
+    t0 = time.perf_counter()  # the solve() call alone (what the bench reports)
+    res = solve(M.rhs, M.jac, 0.0, t_end, y0_active, p, t_eval=t_eval, rtol=rtol, atol=atol,
                 tstops=tstops, events=M.events if events else None, n_events=M.N_EVENTS if events else 0,
-                handler=continue_at_event, max_steps=max_steps,
-                state_names=[L.STATE_NAMES[i] for i in active], autonomous=autonomous,
+                handler=continue_at_event, max_steps=max_steps, state_names=names, autonomous=autonomous,
                 dfdt=None if autonomous else M.dfdt, method=method)
     return res, time.perf_counter() - t0, active, p, tstops
 

@@ -258,9 +258,10 @@ def test_cli_simulate_json_out_and_plot(tmp_path):
 
 
 def test_cli_simulate_start_path_stays_light():
-    """`hydroservo simulate` loads neither scipy.optimize (~0.3 s) nor dask (~0.2 s, which pint
-    probes for): the issue's < 2 s second start.  The initial state comes from Newton's method
-    on the analytic Jacobian (the least-squares fallback is not needed for these designs)."""
+    """`hydroservo simulate` loads neither scipy.optimize (~0.3 s), scipy.linalg (~0.2 s, which
+    numba probes for BLAS) nor dask (~0.2 s, which pint probes for): the issue's < 2 s second
+    start.  The initial state comes from Newton's method on the analytic Jacobian (the
+    least-squares fallback is not needed for these designs)."""
     code = textwrap.dedent(f"""
         import sys
         from hydroservo.cli.main import app
@@ -268,7 +269,8 @@ def test_cli_simulate_start_path_stays_light():
             app(["simulate", {str(S500)!r}, "--scenario", "step", "--duration", "0.2 s", "--json"])
         except SystemExit as e:
             assert e.code in (0, None), e.code
-        heavy = sorted(m for m in ("scipy.optimize", "dask", "matplotlib", "pandas") if m in sys.modules)
+        heavy = sorted(m for m in ("scipy.optimize", "scipy.linalg", "dask", "matplotlib", "pandas")
+                       if m in sys.modules)
         print("HEAVY", heavy)
     """)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

@@ -33,7 +33,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg
 
 from hydroservo.calcs.registry import I, O, Q, calc
 from hydroservo.calcs.stiffness import oil_column_stiffness
@@ -341,6 +340,8 @@ def natural_modes(model: BeamModel, count: int = 3):
     shapes (list over the batch of lists over modes of {beam: (x, w)}, each mode
     scaled to max |w| = 1) from K phi = omega^2 M phi (scipy.linalg.eigh, the
     generalized symmetric-definite problem)."""
+    from scipy import linalg  # lazily: scipy.linalg costs ~0.1-0.2 s of every CLI start
+
     n = model.K.shape[1]
     count = min(count, n)
     freqs = np.empty((model.batch, count))
@@ -368,6 +369,8 @@ def elastic_critical_load(model: BeamModel) -> np.ndarray:
     Solved as K_g phi = mu K phi (K positive definite, K_g semidefinite where some
     elements carry no axial force), P_cr = 1 / mu_max.  Source: Timoshenko & Gere
     §2.10 (stepped column); Przemieniecki §15.2 (linearised stability)."""
+    from scipy import linalg  # lazily: scipy.linalg costs ~0.1-0.2 s of every CLI start
+
     n = model.K.shape[1]
     out = np.empty(model.batch)
     for b in range(model.batch):
@@ -450,6 +453,8 @@ def crookedness_response(model: BeamModel, load, initial: InitialShape):
     ``load`` may be a scalar or (B,).  Returns (shapes: list over the batch of
     {beam: (x, v, w0)}, max |w0 + v| (B,), max |M| per beam {beam: (B,)}).
     """
+    from scipy import linalg  # lazily: scipy.linalg costs ~0.1-0.2 s of every CLI start
+
     P = np.broadcast_to(_batch(load), (model.batch,))
     s = np.asarray(initial.slopes, dtype=float)
     d = model.element_dofs

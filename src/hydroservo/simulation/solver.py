@@ -377,10 +377,12 @@ def solve(
         instead of O(n^3).  Entries outside the pattern are ignored, so give it
         only for a model whose Jacobian has that structure.
 
-    Each call has a fixed cost of roughly 0.1-0.2 ms (argument checks and numba's unboxing
-    of the arguments; a function argument that is a plain dispatcher adds ~50 us for
-    numba's address lookup, one decorated ``allocation_free`` is passed by its cached
-    address) on top of the integration.
+    Each call has a fixed cost of roughly 0.05-0.1 ms on top of the integration: argument
+    checks, and the kernel called through its compiled entry point
+    (:class:`~hydroservo.simulation.solver_types.DirectCall`: no per-call type dispatch), which
+    unboxes the arguments (~3.5 us per function argument).  A model function that is a plain
+    dispatcher sends the call through numba's dispatcher (~0.1 ms more); one decorated
+    ``allocation_free`` is passed by its cached address.
     """
     import time
 

@@ -25,12 +25,41 @@ parameter vector, which event handlers may modify)::
 
 from __future__ import annotations
 
+import sys
+
 import numba as nb
 import numpy as np
 from numba import types
 from numba.core.ccallback import CFunc
 from numba.core.types.function_type import WrapperAddressProtocol
 from numba.experimental.function_type import _get_wrapper_address
+
+
+def _initialise_numba() -> None:
+    """Initialise numba's CPU target now, without its BLAS probe.
+
+    On first use numba imports ``scipy.linalg.cython_blas`` (~0.2 s, most of scipy.linalg)
+    only to decide whether ``np.correlate`` / ``np.convolve`` in nopython code may call BLAS
+    (``numba.np.arraymath._HAVE_BLAS``); no compiled function of this package uses them.
+    Hiding the module while the target initialises keeps that off every CLI start (the
+    issue's < 2 s second start); those two functions then use numba's plain loop, and
+    ``np.dot`` / ``np.linalg`` in nopython code still load BLAS when they are compiled.
+    Every module here that compiles imports this one first.
+    """
+    key = "scipy.linalg.cython_blas"
+    hide = key not in sys.modules
+    if hide:
+        sys.modules[key] = None  # type: ignore[assignment]
+    try:
+        from numba.core.registry import cpu_target
+
+        cpu_target.target_context.refresh()
+    finally:
+        if hide:
+            del sys.modules[key]
+
+
+_initialise_numba()
 
 _vec = types.float64[::1]
 _mat = types.float64[:, ::1]

@@ -9,6 +9,7 @@ variants differ and all succeed.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -162,6 +163,30 @@ def test_best_of_samples_short_and_long_runs_by_the_same_rule():
     assert bench.best_of(once, 5)[1] == 1.0 and len(calls) == 3
     once, calls = sampler([0.5])
     assert bench.best_of(once, 3)[1] == 0.5 and len(calls) == 3
-    # the LSODA wrapper applies the same rule to a ScipyResult-like object
+    # a ScipyResult-like object (wall time inside) through the same rule
     seq = iter([Fake(0.3), Fake(0.2), Fake(0.4)])
-    assert bench.best_reference_run(lambda: next(seq), 3).wall_time == 0.2
+    assert bench.best_of(bench.scipy_timed(lambda: next(seq)), 3)[0].wall_time == 0.2
+
+
+def test_solvers_compared_are_sampled_in_turns():
+    """Solvers compared with each other take turns in rounds, so a slow phase of the machine
+    falls on all of them: a fast solver's calls are spread over the rounds, not bunched."""
+    order = []
+
+    class R:
+        success = True
+
+    def solver(name, wall):
+        def once():
+            order.append(name)
+            return R(), wall
+        return once
+
+    best = bench.best_of_interleaved({"fast": solver("fast", 1e-3), "slow": solver("slow", 0.02)}, 5)
+    assert best["fast"][1] == 1e-3 and best["slow"][1] == 0.02
+    assert order.count("fast") == bench.MAX_REPEATS  # 0.2 s of 1 ms calls: capped by the count
+    assert order.count("slow") == 13  # 0.26 s: the first total past SHORT_RUN_BUDGET_S
+    # in turns: a batch of each solver per round, not all of one then all of the other
+    batches = [k for k, _ in itertools.groupby(order)]
+    assert batches[:4] == ["fast", "slow", "fast", "slow"]
+    assert batches.count("fast") >= 4 and batches.count("slow") >= 4  # the fast one stops at its cap

@@ -18,8 +18,8 @@ reports, measured in the same process:
   ``lsoda_realtime_factor`` and ``speedup_vs_lsoda``: scipy's LSODA on the
   same right-hand side (the same compiled function, called from Python, with
   LSODA's own finite-difference Jacobian) at the same rtol/atol, timed by the
-  same best-of rule as the compiled solver (:func:`best_of`), and the ratio of
-  wall times;
+  same best-of rule as the compiled solvers and in turns with them
+  (:func:`best_of_interleaved`), and the ratio of wall times;
 * ``speedup_vs_lsoda_equal_accuracy`` (full runs only): LSODA tightened
   (rtol / 10^k) until its position error is no larger than the compiled
   solver's, and the ratio then.
@@ -206,40 +206,60 @@ def bdf_metrics(res, wall: float, t_end: float, error: float | None, lsoda_wall:
 #: idea): the best of at least ``repeats`` calls (fewer when they pass LONG_RUN_BUDGET_S),
 #: and more while all calls so far took under SHORT_RUN_BUDGET_S (at most MAX_REPEATS).  A
 #: 1 ms solve and a 20 ms one both get sampled for about the same wall time, so the
-#: machine's noise (calls of the same code vary 1.5-2x on the shared VM) flatters neither.
+#: machine's noise (calls of the same code vary 1.5-2x on the shared VM) flatters neither;
+#: solvers compared with each other are sampled in ROUNDS interleaved rounds, so that a slow
+#: phase of the machine falls on all of them alike.
 SHORT_RUN_BUDGET_S = 0.25
 LONG_RUN_BUDGET_S = 3.0
 MAX_REPEATS = 200
+ROUNDS = 5
+
+
+def best_of_interleaved(runs: dict, repeats: int = 3) -> dict:
+    """{name: (result, wall)} of the fastest call of each ``runs[name]() -> (result, wall)`` by
+    the timing rule above, the solvers taking turns round by round.  A compiled result that
+    failed raises (``raise_for_status``); a scipy result that failed ends that solver's
+    sampling."""
+    state = {k: {"best": None, "spent": 0.0, "count": 0, "done": False} for k in runs}
+
+    def wants_more(st) -> bool:
+        if st["done"]:
+            return False
+        more_min = st["count"] < repeats and st["spent"] < LONG_RUN_BUDGET_S
+        return more_min or (st["spent"] < SHORT_RUN_BUDGET_S and st["count"] < MAX_REPEATS)
+
+    share = SHORT_RUN_BUDGET_S / ROUNDS
+    while any(wants_more(st) for st in state.values()):
+        for name, once in runs.items():
+            st = state[name]
+            spent_round = 0.0
+            while wants_more(st) and (spent_round == 0.0 or spent_round < share):
+                res, wall = once()
+                st["count"] += 1
+                st["spent"] += wall
+                spent_round += max(wall, 1e-9)
+                if hasattr(res, "raise_for_status"):
+                    res.raise_for_status()
+                if st["best"] is None or wall < st["best"][1]:
+                    st["best"] = (res, wall)
+                if not getattr(res, "success", True):
+                    st["done"] = True
+    return {k: st["best"] for k, st in state.items()}
 
 
 def best_of(solve_once, repeats: int = 3):
     """(result, wall) of the fastest call of ``solve_once() -> (result, wall)`` by the timing
-    rule above; a failed result raises (``raise_for_status``) or, for a scipy result, ends
-    the sampling."""
-    best = None
-    spent = 0.0
-    count = 0
-    while True:
-        res, wall = solve_once()
-        count += 1
-        spent += wall
-        if hasattr(res, "raise_for_status"):
-            res.raise_for_status()
-        if best is None or wall < best[1]:
-            best = (res, wall)
-        if not getattr(res, "success", True):
-            break
-        more_min = count < repeats and spent < LONG_RUN_BUDGET_S
-        more_short = spent < SHORT_RUN_BUDGET_S and count < MAX_REPEATS
-        if not (more_min or more_short):
-            break
-    return best
+    rule above (one solver: :func:`best_of_interleaved` with one entry)."""
+    return best_of_interleaved({"run": solve_once}, repeats)["run"]
 
 
-def best_reference_run(solve_once, repeats: int = 3):
-    """The fastest ``ScipyResult`` of ``solve_once()`` (LSODA) by the same timing rule as the
-    compiled solver's (:func:`best_of`)."""
-    return best_of(lambda: (lambda r: (r, r.wall_time))(solve_once()), repeats)[0]
+def scipy_timed(solve_once):
+    """``solve_once() -> ScipyResult`` as a ``() -> (result, wall)`` for :func:`best_of_interleaved`."""
+    def once():
+        r = solve_once()
+        return r, r.wall_time
+
+    return once
 
 
 def lsoda_metrics(ls, wall: float, t_end: float) -> dict:
@@ -275,8 +295,16 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
     st = _prepare(case, quick)
     t_end = st.t_end
     _, _, active, p, tstops = _solve_setup(st, case.rtol)
-    res, wall = best_of(lambda: _solve_setup(st, case.rtol)[:2], repeats)
-    res_b, wall_b = best_of(lambda: _solve_setup(st, case.rtol, method="bdf")[:2], repeats)
+    timed = {"rodas5p": lambda: _solve_setup(st, case.rtol)[:2],
+             "bdf": lambda: _solve_setup(st, case.rtol, method="bdf")[:2]}
+    if lsoda:
+        from hydroservo.simulation.solver_reference import solve_scipy
+
+        timed["lsoda"] = scipy_timed(lambda: solve_scipy(
+            M.rhs, 0.0, t_end, st.y0[active], p, t_eval=st.t_eval, method="LSODA", rtol=case.rtol,
+            atol=tolerances(st.channel, case.rtol)[active], tstops=tstops))
+    best = best_of_interleaved(timed, repeats)  # the solvers take turns: see ROUNDS
+    (res, wall), (res_b, wall_b) = best["rodas5p"], best["bdf"]
     out = {"name": case.name, "doc": case.doc, "design": case.design, "scenario": case.scenario, "rtol": case.rtol,
            "quick": quick, "states": len(active), "output_times": int(st.t_eval.size)}
     out |= solver_metrics(res, wall, t_end)
@@ -298,11 +326,7 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
         out["reference_change"] = float(np.max(np.abs(xr - ref2.y[:, ix])))
         out["reference_converged"] = bool(out["reference_change"] < 0.1 * max(out["max_error"], 1e-12))
     if lsoda:
-        from hydroservo.simulation.solver_reference import solve_scipy
-
-        ls = best_reference_run(lambda: solve_scipy(
-            M.rhs, 0.0, t_end, st.y0[active], p, t_eval=st.t_eval, method="LSODA", rtol=case.rtol,
-            atol=tolerances(st.channel, case.rtol)[active], tstops=tstops), repeats=repeats)
+        ls = best["lsoda"][0]
         out |= lsoda_metrics(ls, wall, t_end)
         lsoda_wall = ls.wall_time
         if reference:

@@ -56,7 +56,15 @@ def _solve(model, y0, t_end, t_eval, rtol, method="rodas5p"):
 
 
 def run_platform_case(case: str, quick: bool = False) -> dict:
-    from hydroservo.bench import bdf_metrics, best_of, best_reference_run, check_targets, lsoda_metrics, solver_metrics
+    from hydroservo.bench import (
+        bdf_metrics,
+        best_of_interleaved,
+        check_targets,
+        lsoda_metrics,
+        scipy_timed,
+        solver_metrics,
+    )
+    from hydroservo.simulation.solver_reference import solve_scipy
 
     model, y0, t_end, t_eval = _prepare(case, quick)
     rtol = 1e-6
@@ -67,8 +75,14 @@ def run_platform_case(case: str, quick: bool = False) -> dict:
         r = _solve(model, y0, t_end, t_eval, rtol, method)
         return r, time.perf_counter() - t0
 
-    res, wall = best_of(lambda: timed("rodas5p"), repeats)
-    res_b, wall_b = best_of(lambda: timed("bdf"), repeats)
+    runs = {"rodas5p": lambda: timed("rodas5p"), "bdf": lambda: timed("bdf")}
+    if not quick:
+        p = model.p.copy()
+        p[D.PP_EVENTS_ON] = 0.0
+        runs["lsoda"] = scipy_timed(lambda: solve_scipy(DM.rhs, 0.0, t_end, y0, p, t_eval=t_eval, method="LSODA",
+                                                        rtol=rtol, atol=model.tolerances(rtol)))
+    best = best_of_interleaved(runs, repeats)  # the solvers take turns (bench.ROUNDS)
+    (res, wall), (res_b, wall_b) = best["rodas5p"], best["bdf"]
     out = {"platform": PLATFORM, "scenario": case, "rtol": rtol, "states": model.n_states,
            **solver_metrics(res, wall, t_end)}
     ref = _solve(model, y0, t_end, t_eval, 1e-9)
@@ -79,12 +93,7 @@ def run_platform_case(case: str, quick: bool = False) -> dict:
     out["reference_converged"] = bool(out["reference_change"] < 0.1 * max(out["max_error"], 1e-12))
     lsoda_wall = None
     if not quick:
-        from hydroservo.simulation.solver_reference import solve_scipy
-
-        p = model.p.copy()
-        p[D.PP_EVENTS_ON] = 0.0
-        ls = best_reference_run(lambda: solve_scipy(DM.rhs, 0.0, t_end, y0, p, t_eval=t_eval, method="LSODA",
-                                                    rtol=rtol, atol=model.tolerances(rtol)), repeats)
+        ls = best["lsoda"][0]
         out |= lsoda_metrics(ls, wall, t_end)
         out["lsoda_max_error"] = float(np.max(np.abs(ls.y[:, 2] - ref.y[:, 2])))
         lsoda_wall = ls.wall_time

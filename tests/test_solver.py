@@ -731,3 +731,28 @@ def test_allocation_free_functions_are_passed_by_cached_address():
         def allocating(t, y, p, d):
             tmp = np.zeros(1)
             d[0] = tmp[0]
+
+
+def test_gauss_jordan_inverse_every_size():
+    """The in-place Gauss-Jordan inverse (a copy compiled per constant size for 4-14 states,
+    the general loop otherwise) equals numpy's inverse at every size, with row exchanges
+    forced by a zero leading pivot, on contiguous arrays and on the corner view the platform's
+    Schur complement uses; an exactly singular matrix is reported, not inverted."""
+    from hydroservo.simulation.solver_kernel import gj_invert
+
+    rng = np.random.default_rng(3)
+    for n in range(1, 18):
+        a = rng.standard_normal((n, n)) + 0.5 * n * np.eye(n)
+        if n > 1:
+            a[0, 0] = 0.0  # the first pivot needs a row exchange
+        w = a.copy()
+        assert gj_invert(w, np.empty(n, np.int64), np.empty(n))
+        np.testing.assert_allclose(w, np.linalg.inv(a), rtol=1e-10, atol=1e-12)
+        big = np.zeros((n + 3, n + 3))
+        big[:n, :n] = a
+        assert gj_invert(big[:n, :n], np.empty(n, np.int64), np.empty(n))
+        np.testing.assert_allclose(big[:n, :n], np.linalg.inv(a), rtol=1e-10, atol=1e-12)
+        if n > 1:
+            s = a.copy()
+            s[:, 1] = 0.0  # exactly singular: a zero pivot column
+            assert not gj_invert(s, np.empty(n, np.int64), np.empty(n))

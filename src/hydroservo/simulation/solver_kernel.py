@@ -75,11 +75,9 @@ _FM_DOT = {"contract", "nsz", "arcp", "reassoc"}  # dot products may be reordere
 # solution vector); the products below are independent dot products.
 
 
-@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
-def gj_invert(a, piv, row):
-    """Invert ``a`` in place (Gauss-Jordan, partial pivoting). False if singular.
-    (``row`` is unused scratch, kept in the signature of the callers.)"""
-    n = a.shape[0]
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM, inline="always")
+def _gj(a, piv, n):
+    """Invert the n x n ``a`` in place (Gauss-Jordan, partial pivoting). False if singular."""
     for k in range(n):
         p = k
         m = abs(a[k, k])
@@ -100,8 +98,8 @@ def gj_invert(a, piv, row):
         a[k, k] = 1.0
         for j in range(n):
             a[k, j] *= pk
-        # the pivot row is read in place (rows i != k never overlap it): a copy into `row`
-        # first cost ~40 % of the inversion at n = 8
+        # the pivot row is read in place (rows i != k never overlap it): a copy into a
+        # scratch row first cost ~40 % of the inversion at n = 8
         for i in range(n):
             if i != k:
                 f = a[i, k]
@@ -117,6 +115,42 @@ def gj_invert(a, piv, row):
                 a[i, k] = a[i, p]
                 a[i, p] = tmp
     return True
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
+def gj_invert(a, piv, row):
+    """Invert ``a`` in place (Gauss-Jordan, partial pivoting). False if singular.
+    (``row`` is unused scratch, kept in the signature of the callers.)
+
+    The sizes of the channel (4-14 states) and of the platform's blocks get a copy of the
+    elimination compiled for that constant size: with a known trip count the compiler
+    unrolls the row updates and drops its run-time overlap checks, ~1.5x faster at n = 8-9
+    (0.41 against 0.60-0.76 us) and bitwise the same inverse; other sizes use the general
+    loop."""
+    n = a.shape[0]
+    if n == 8:
+        return _gj(a, piv, 8)
+    if n == 9:
+        return _gj(a, piv, 9)
+    if n == 10:
+        return _gj(a, piv, 10)
+    if n == 11:
+        return _gj(a, piv, 11)
+    if n == 12:
+        return _gj(a, piv, 12)
+    if n == 6:
+        return _gj(a, piv, 6)
+    if n == 7:
+        return _gj(a, piv, 7)
+    if n == 13:
+        return _gj(a, piv, 13)
+    if n == 14:
+        return _gj(a, piv, 14)
+    if n == 4:
+        return _gj(a, piv, 4)
+    if n == 5:
+        return _gj(a, piv, 5)
+    return _gj(a, piv, n)
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM_DOT)

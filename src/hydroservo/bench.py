@@ -295,6 +295,7 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
     st = _prepare(case, quick)
     t_end = st.t_end
     _, _, active, p, tstops = _solve_setup(st, case.rtol)
+    _solve_setup(st, case.rtol, method="bdf")  # load (or compile) the BDF kernel before timing
     timed = {"rodas5p": lambda: _solve_setup(st, case.rtol)[:2],
              "bdf": lambda: _solve_setup(st, case.rtol, method="bdf")[:2]}
     if lsoda:

@@ -75,6 +75,8 @@ def run_platform_case(case: str, quick: bool = False) -> dict:
         r = _solve(model, y0, t_end, t_eval, rtol, method)
         return r, time.perf_counter() - t0
 
+    for method in ("rodas5p", "bdf"):  # load (or compile) each kernel before timing
+        _solve(model, y0, min(t_end, 1e-3), np.array([0.0, min(t_end, 1e-3)]), rtol, method)
     runs = {"rodas5p": lambda: timed("rodas5p"), "bdf": lambda: timed("bdf")}
     if not quick:
         p = model.p.copy()

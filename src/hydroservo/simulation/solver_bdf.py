@@ -127,7 +127,7 @@ def _lin_solve(W, b, U, c, nb_, bs, zbuf):
     if nb_ > 0:
         _solve_arrow(W, b, U, 0, nb_, bs, zbuf)
     else:
-        _matvec_row(W, b, U, 0)
+        _matvec_row(W, b, U, 0, b.size)
     inv = 1.0 / c
     for k in range(b.size):
         U[0, k] *= inv

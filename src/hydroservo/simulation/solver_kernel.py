@@ -154,9 +154,10 @@ def gj_invert(a, piv, row):
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM_DOT)
-def _matvec_row(a, x, out, r):
-    """out[r, :] = a @ x."""
-    n = a.shape[0]
+def _matvec_row(a, x, out, r, n):
+    """out[r, :] = a @ x for the n x n ``a``.  Not inlined by numba: its reassociating
+    fast-math flags (the vectorised dot products) must not become the caller's; LLVM inlines
+    it into a sized caller, where ``n`` is a constant."""
     for i in range(n):
         s = 0.0
         for j in range(n):
@@ -364,11 +365,38 @@ def _restart(rhs, events, n_events, t, y, p, f0, g0, stats, use_h_init, h_init, 
 def _ros_step(rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, nb_, bs, zbuf):
     """One Rosenbrock step with W^-1 given. Writes y_1 to ynew. Returns rhs calls.
 
+    The channel's sizes (6-12 states) get a copy compiled for that constant size (as
+    :func:`gj_invert`): unrolled state loops without run-time overlap checks, ~0.13 us of
+    ~0.7 us less per step at 8-9 states.  The results agree to rounding, not bitwise: the
+    compiler fuses a different set of multiply-adds (``contract``) in the unrolled code.
+    Other sizes, and the bordered ("arrow") solve, use the general code."""
+    n = y.size
+    if nb_ == 0:
+        if n == 8:
+            return _ros_step_n(8, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, 0, 1, zbuf)
+        if n == 9:
+            return _ros_step_n(9, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, 0, 1, zbuf)
+        if n == 10:
+            return _ros_step_n(10, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, 0, 1, zbuf)
+        if n == 11:
+            return _ros_step_n(11, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, 0, 1, zbuf)
+        if n == 12:
+            return _ros_step_n(12, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, 0, 1, zbuf)
+        if n == 7:
+            return _ros_step_n(7, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, 0, 1, zbuf)
+        if n == 6:
+            return _ros_step_n(6, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, 0, 1, zbuf)
+    return _ros_step_n(n, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, nb_, bs, zbuf)
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM, inline="always")
+def _ros_step_n(n, rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp, ynew, nb_, bs, zbuf):
+    """:func:`_ros_step` for ``n`` states.
+
     The stage combinations run over the state index innermost (U is row-major, one row per
     stage): independent accumulators the compiler pipelines and vectorises, where a sum over
     the stage index innermost is one dependent chain per state (latency-bound, ~3x slower
     at 8 states).  The order of the additions per state is unchanged."""
-    n = y.size
     s = c.size
     inv_h = 1.0 / h
     for i in range(s):
@@ -398,7 +426,7 @@ def _ros_step(rhs, t, y, p, h, t_cap, f0, ft, Winv, A, C, c, d, m, U, ytmp, ftmp
         if nb_ > 0:
             _solve_arrow(Winv, ftmp, U, i, nb_, bs, zbuf)
         else:
-            _matvec_row(Winv, ftmp, U, i)
+            _matvec_row(Winv, ftmp, U, i, n)
     for k in range(n):
         ynew[k] = y[k]
     for j in range(s):

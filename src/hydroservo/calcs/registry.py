@@ -210,6 +210,8 @@ LAZY: dict[str, str] = {"ddv_response": "hydroservo.simulation.ddv"}
 
 
 def get(name: str) -> CalcSpec:
+    if name in REGISTRY:  # its module is loaded: the other calc modules need not be (CLI start)
+        return REGISTRY[name]
     _load_all()
     if name not in REGISTRY and name in LAZY:
         import importlib

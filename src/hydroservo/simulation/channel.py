@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hydroservo.analysis.derived import Derived, derive
+from hydroservo.calcs import bearings as _bearings  # noqa: F401  (registers conical_bearing)
 from hydroservo.calcs import registry
 from hydroservo.calcs.valve import land_coefficient_from_rating, velocity_with_rated_flow
 from hydroservo.design.schema import Cushion, Design

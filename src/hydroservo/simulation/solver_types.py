@@ -170,6 +170,7 @@ class DirectCall:
         self.dispatcher = dispatcher
         self._entry = None
         self._arrays: tuple = ()
+        self._functions: tuple = ()
         self._checked: dict = {}  # (position, id) -> function whose signature matched
 
     def _resolve(self) -> None:

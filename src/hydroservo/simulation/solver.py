@@ -261,11 +261,18 @@ def _dense_groups(n: int) -> tuple:
 _DIRECT: dict = {}
 
 
-def _direct(kernel) -> DirectCall:
-    """The kernel called through its compiled entry point (:class:`DirectCall`, one per kernel)."""
-    hit = _DIRECT.get(kernel)
+def _kernel(method: str) -> DirectCall:
+    """The kernel for ``method`` ("bdf" or a Rosenbrock tableau), called through its compiled
+    entry point (:class:`DirectCall`); the module is imported, i.e. the cached kernel loaded,
+    on first use."""
+    key = "bdf" if method == "bdf" else "rosenbrock"
+    hit = _DIRECT.get(key)
     if hit is None:
-        hit = _DIRECT[kernel] = DirectCall(kernel)
+        if key == "bdf":
+            from .solver_bdf import integrate_bdf as kernel
+        else:
+            from .solver_kernel import integrate as kernel
+        hit = _DIRECT[key] = DirectCall(kernel)
     return hit
 
 
@@ -386,7 +393,6 @@ def solve(
     """
     import time
 
-    from .solver_kernel import integrate  # loads the cached kernel on first use
 
     _check_compiled("rhs", rhs)
     for name, fn in (("jac", jac), ("events", events), ("handler", handler), ("dfdt", dfdt)):
@@ -486,18 +492,14 @@ def solve(
         arrow_nb, arrow_bs = int(arrow[0]), int(arrow[1])
         if arrow_nb < 1 or arrow_bs < 1 or (n - arrow_nb) % arrow_bs or arrow_nb >= n:
             raise InputError("arrow", arrow, f"must be (border, block) with border >= 1 and {n} - border a multiple of block")
-    if check_method(method) == "bdf":
-        from .solver_bdf import integrate_bdf  # the tableau arguments are ignored
-
-        kernel = _direct(integrate_bdf)
-        A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays("rodas5p")
-    else:
-        kernel = _direct(integrate)
-        A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays(method)
+    method = check_method(method)
+    kernel = _kernel(method)
+    # the BDF kernel ignores the tableau arguments
+    A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays("rodas5p" if method == "bdf" else method)
     start = time.perf_counter()
     (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = kernel(
         by_address(rhs),
-        no_jac if jac is None else by_address(jac),
+        by_address(no_jac if jac is None else jac),
         0 if jac is None else 1,
         color_ptr,
         color_cols,
@@ -507,7 +509,7 @@ def solve(
         by_address(events),
         n_events,
         dirs,
-        stop_at_event if handler is None else by_address(handler),
+        by_address(stop_at_event if handler is None else handler),
         t0,
         t1,
         y0a,

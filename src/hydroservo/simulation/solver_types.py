@@ -138,10 +138,13 @@ _BY_ADDRESS: dict = {}
 
 
 def by_address(fn):
-    """The kernel argument for a model function: an ``allocation_free`` dispatcher as its
-    cached compiled address (numba otherwise looks the address up again on every call of the
-    kernel, ~40-60 us per function argument), anything else unchanged."""
+    """The kernel argument for a model function: an ``allocation_free`` dispatcher or a
+    ``cfunc`` as its cached compiled address (numba otherwise looks the address up again on
+    every call of the kernel: ~40-60 us per dispatcher argument, and for a cfunc a comparison
+    of signatures, ~2 us), anything else unchanged."""
     sig = getattr(fn, "_address_signature", None)
+    if sig is None and isinstance(fn, CFunc):
+        sig = fn._sig
     if sig is None:
         return fn
     key = id(fn)

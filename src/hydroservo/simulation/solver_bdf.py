@@ -52,6 +52,7 @@ from .solver_kernel import (
     _matvec_row,
     _restart,
     _solve_arrow,
+    _start,
     _worst,
     dense_bdf,
 )
@@ -196,14 +197,7 @@ def integrate_bdf(
     newton_tol = max(10.0 * _EPS / rt_min, min(0.03, math.sqrt(rt_min)))
     dt_scale = abs(t1 - t0)
 
-    ie = 0
-    while ie < n_out and t_eval[ie] <= t0:
-        for k in range(n):
-            out[ie, k] = y[k]
-        ie += 1
-    ks = 0
-    while ks < n_stops and tstops[ks] <= t0:
-        ks += 1
+    ie, ks = _start(t_eval, tstops, t0, y, out)
 
     status = OK
     fail_comp = -1

@@ -342,6 +342,21 @@ def _initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, dist, ytmp, ftmp):
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
+def _start(t_eval, tstops, t0, y, out):
+    """Both kernels' start: the output rows at t <= t0 get y; returns (first output row
+    still to fill, first tstop after t0)."""
+    ie = 0
+    while ie < t_eval.size and t_eval[ie] <= t0:
+        for k in range(y.size):
+            out[ie, k] = y[k]
+        ie += 1
+    ks = 0
+    while ks < tstops.size and tstops[ks] <= t0:
+        ks += 1
+    return ie, ks
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _restart(rhs, events, n_events, t, y, p, f0, g0, stats, use_h_init, h_init, h_max, rtol, atol, order, dist,
              ytmp, ftmp):
     """At the start and every restart (tstop, event): f0 = f(t, y), the switching functions
@@ -816,15 +831,7 @@ def integrate(
     beta2 = 0.4 / k_ctrl
     dt_scale = abs(t1 - t0)
 
-    # outputs at t0
-    ie = 0
-    while ie < n_out and t_eval[ie] <= t0:
-        for k in range(n):
-            out[ie, k] = y[k]
-        ie += 1
-    ks = 0
-    while ks < n_stops and tstops[ks] <= t0:
-        ks += 1
+    ie, ks = _start(t_eval, tstops, t0, y, out)
 
     status = OK
     fail_comp = -1

@@ -393,7 +393,6 @@ def solve(
     """
     import time
 
-
     _check_compiled("rhs", rhs)
     for name, fn in (("jac", jac), ("events", events), ("handler", handler), ("dfdt", dfdt)):
         if fn is not None:

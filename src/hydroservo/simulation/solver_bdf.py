@@ -31,7 +31,6 @@ import numpy as np
 
 from .solver_kernel import (
     MAX_STEPS,
-    N_STATS,
     NON_FINITE,
     OK,
     ST_EVENTS,
@@ -49,10 +48,13 @@ from .solver_kernel import (
     _first_event,
     _first_nonfinite,
     _jacobian,
+    _linear_algebra_buffers,
     _matvec_row,
     _restart,
+    _result_arrays,
     _solve_arrow,
     _start,
+    _typical,
     _worst,
     dense_bdf,
 )
@@ -144,23 +146,13 @@ def integrate_bdf(
     n = y0.size
     n_out = t_eval.size
     n_stops = tstops.size
-    out = np.empty((n_out, n))
-    stats = np.zeros(N_STATS, np.int64)
-    ev_t = np.full(max(max_events, 0), np.nan)
-    ev_idx = np.full(max(max_events, 0), -1, np.int64)
-    ev_dir = np.zeros(max(max_events, 0), np.int64)
+    out, stats, ev_t, ev_idx, ev_dir = _result_arrays(n_out, n, max_events)
     n_ev = 0
 
     y = y0.copy()
     t = t0
     f = np.empty(n)
-    J = np.zeros((n, n))
-    W = np.empty((n, n))
-    piv = np.empty(n, np.int64)
-    row = np.empty(n)
-    tP = np.empty((2 * max(arrow_bs, 1), max(arrow_nb, arrow_bs, 1)))
-    tQ = np.empty((max(arrow_nb, 1), max(arrow_bs, 1)))
-    zbuf = np.empty(n)
+    J, W, piv, row, tP, tQ, zbuf = _linear_algebra_buffers(n, arrow_nb, arrow_bs)
     ft = np.zeros(n)
     U = np.empty((1, n))
     D = np.zeros((MAX_ORDER + 3, n))
@@ -188,8 +180,7 @@ def integrate_bdf(
     g1 = np.zeros(ne)
     gbuf = np.zeros(ne)
     typ = np.empty(n)
-    for k in range(n):
-        typ[k] = atol[k] / rtol[k] if rtol[k] > 0.0 else 0.0
+    _typical(rtol, atol, typ)
     rt_min = 1.0
     for k in range(n):
         if rtol[k] > 0.0:

@@ -341,6 +341,32 @@ def _initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, dist, ytmp, ftmp):
     return min(100.0 * h0, h1, h_max, dist)
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _result_arrays(n_out, n, max_events):
+    """Both kernels' results: the output table (rows past the last valid one are set to NaN
+    at the end), the counters and the event log (time, index, direction)."""
+    m = max(max_events, 0)
+    return (np.empty((n_out, n)), np.zeros(N_STATS, np.int64), np.full(m, np.nan), np.full(m, -1, np.int64),
+            np.zeros(m, np.int64))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _linear_algebra_buffers(n, arrow_nb, arrow_bs):
+    """Both kernels' Jacobian and factorisation storage, sized as _factor_any / _solve_arrow
+    read it: J, W, piv, row, tP (P rows, then a D-block buffer), tQ, zbuf."""
+    return (np.zeros((n, n)), np.empty((n, n)), np.empty(n, np.int64), np.empty(n),
+            np.empty((2 * max(arrow_bs, 1), max(arrow_nb, arrow_bs, 1))), np.empty((max(arrow_nb, 1), max(arrow_bs, 1))),
+            np.empty(n))
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
+def _typical(rtol, atol, typ):
+    """typ[k] = atol[k] / rtol[k] (0 where rtol is 0): the scale below which a state counts
+    as zero in the finite-difference increments."""
+    for k in range(typ.size):
+        typ[k] = atol[k] / rtol[k] if rtol[k] > 0.0 else 0.0
+
+
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _start(t_eval, tstops, t0, y, out):
     """Both kernels' start: the output rows at t <= t0 get y; returns (first output row
@@ -788,23 +814,13 @@ def integrate(
     n_out = t_eval.size
     n_stops = tstops.size
 
-    out = np.empty((n_out, n))  # rows past the last valid output are set to NaN at the end
-    stats = np.zeros(N_STATS, np.int64)
-    ev_t = np.full(max(max_events, 0), np.nan)
-    ev_idx = np.full(max(max_events, 0), -1, np.int64)
-    ev_dir = np.zeros(max(max_events, 0), np.int64)
+    out, stats, ev_t, ev_idx, ev_dir = _result_arrays(n_out, n, max_events)
     n_ev = 0
 
     y = y0.copy()
     t = t0
     f0 = np.empty(n)
-    J = np.zeros((n, n))
-    W = np.empty((n, n))
-    piv = np.empty(n, np.int64)
-    row = np.empty(n)
-    tP = np.empty((2 * max(arrow_bs, 1), max(arrow_nb, arrow_bs, 1)))  # P rows, then a D-block buffer
-    tQ = np.empty((max(arrow_nb, 1), max(arrow_bs, 1)))
-    zbuf = np.empty(n)
+    J, W, piv, row, tP, tQ, zbuf = _linear_algebra_buffers(n, arrow_nb, arrow_bs)
     ft = np.zeros(n)
     U = np.empty((s, n))
     K = np.empty((nq, n))
@@ -823,8 +839,7 @@ def integrate(
     gbuf = np.zeros(ne)
     gbuf2 = np.zeros(ne)
     typ = np.empty(n)
-    for k in range(n):
-        typ[k] = atol[k] / rtol[k] if rtol[k] > 0.0 else 0.0
+    _typical(rtol, atol, typ)
 
     k_ctrl = error_order + 1.0
     beta1 = 0.7 / k_ctrl

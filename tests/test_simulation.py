@@ -258,24 +258,46 @@ def test_cli_simulate_json_out_and_plot(tmp_path):
 
 
 def test_cli_simulate_start_path_stays_light():
-    """`hydroservo simulate` loads neither scipy.optimize (~0.3 s), scipy.linalg (~0.2 s, which
-    numba probes for BLAS) nor dask (~0.2 s, which pint probes for): the issue's < 2 s second
-    start.  The initial state comes from Newton's method on the analytic Jacobian (the
-    least-squares fallback is not needed for these designs)."""
+    """A second `hydroservo simulate` loads neither scipy.optimize (~0.3 s), scipy.linalg (~0.2 s,
+    which numba probes for BLAS when it initialises its CPU target) nor dask (~0.2 s, which
+    pint probes for), and never initialises numba's CPU target (~0.24 s more: the cached
+    kernels load without it, solver_types._load_cached_code_without_refresh): the issue's
+    < 2 s second start.  The initial state comes from Newton's method on the analytic
+    Jacobian (the least-squares fallback is not needed for these designs).  The command runs
+    through the console entry point (``main``), which ends the process itself
+    (``os._exit`` after the atexit handlers); the check runs as an atexit handler."""
+    argv = ["simulate", str(S500), "--scenario", "step", "--duration", "0.2 s", "--json"]
+    subprocess.run(CLI + argv, capture_output=True, check=True)  # the first run fills the numba cache if needed
     code = textwrap.dedent(f"""
-        import sys
-        from hydroservo.cli.main import app
-        try:
-            app(["simulate", {str(S500)!r}, "--scenario", "step", "--duration", "0.2 s", "--json"])
-        except SystemExit as e:
-            assert e.code in (0, None), e.code
-        heavy = sorted(m for m in ("scipy.optimize", "scipy.linalg", "dask", "matplotlib", "pandas")
-                       if m in sys.modules)
-        print("HEAVY", heavy)
+        import atexit, sys
+
+        def report():
+            heavy = sorted(m for m in ("scipy.optimize", "scipy.linalg", "dask", "matplotlib", "pandas",
+                                       "numba.np.npyimpl", "numba.np.linalg") if m in sys.modules)
+            print("HEAVY", heavy)
+
+        atexit.register(report)
+        from hydroservo.cli.main import main
+        main({argv!r})
     """)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+    assert '"scenario": "step"' in r.stdout
     assert "HEAVY []" in r.stdout, r.stdout[-400:]
+
+
+def test_console_entry_keeps_exit_status_and_output():
+    """``main`` (the console script) ends with ``os._exit``: the command's exit status and
+    everything it printed must survive that, into a pipe as into a file."""
+    ok = subprocess.run(CLI + ["simulate", str(S500), "--scenario", "step", "--duration", "0.1 s", "--json"],
+                        capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    assert json.loads(ok.stdout)["scenario"] == "step"  # the whole JSON document arrived
+    bad = subprocess.run(CLI + ["simulate", str(S500), "--scenario", "nope"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "nope" in bad.stderr and "Traceback" not in bad.stderr
+    usage = subprocess.run(CLI + ["simulate"], capture_output=True, text=True)
+    assert usage.returncode == 2  # click's usage error
+    assert subprocess.run(CLI + ["version"], capture_output=True, text=True).stdout.startswith("hydroservo ")
 
 
 def test_equilibrium_newton_matches_least_squares(monkeypatch):

@@ -9,8 +9,11 @@ with status 2, without a traceback.
 from __future__ import annotations
 
 import functools
+import gc
 import json
+import os
 import sys
+import threading
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Optional
@@ -21,6 +24,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from hydroservo import __version__
+from hydroservo.cli.paths import figure_option, folder_option, table_option, writing
 from hydroservo.errors import HydroservoError
 
 app = typer.Typer(
@@ -108,16 +112,25 @@ SetsOption = Annotated[Optional[list[str]], typer.Option("--set", help="scenario
 DurationOption = Annotated[Optional[str], typer.Option("--duration", help="simulated time, e.g. '2 s' (default: the scenario's)")]
 RtolOption = Annotated[float, typer.Option("--rtol", help="relative tolerance of the solver")]
 MethodOption = Annotated[str, typer.Option("--method", help="solver: rodas5p (Rosenbrock, default), rodas4 or bdf (variable-order NDF, reuses its Jacobian)")]
-OutOption = Annotated[Optional[Path], typer.Option("--out", help="write the time histories (.parquet or .csv)")]
-PlotOption = Annotated[Optional[Path], typer.Option("--plot", help="write a figure (.png or .svg)")]
+OutOption = Annotated[Optional[Path], typer.Option("--out", callback=table_option, help="write the time histories (.parquet or .csv)")]
+PlotOption = Annotated[Optional[Path], typer.Option("--plot", callback=figure_option, help="write a figure (.png or .svg)")]
 MetricsJsonOption = Annotated[bool, typer.Option("--json", help="machine-readable metrics (SI)")]
+
+
+def _write_result(r, out_path) -> str | None:
+    """``r.write(out_path)`` when ``--out`` was given; the path written, else None."""
+    if out_path is None:
+        return None
+    with writing("--out", out_path):
+        return r.write(str(out_path))
 
 
 def _simulation_failed(exc, out_path) -> None:
     """A failed integration: keep what was computed (``--out``), say when, where and why, exit 3."""
     partial = exc.result
     if partial is not None and out_path is not None and partial.n_valid:
-        partial.write(str(out_path))
+        with writing("--out", out_path):
+            partial.write(str(out_path))
         err.print(f"partial result ({partial.n_valid} rows) written to {out_path}")
     err.print(f"[bold red]simulation failed:[/] {escape(str(exc))}")
     raise typer.Exit(3) from None
@@ -202,11 +215,12 @@ def simulate(
             r = run_scenario(d, scenario, _parse_sets(sets), duration=dur, rtol=rtol, method=method)
     except SimulationError as exc:
         _simulation_failed(exc, out_path)
-    written = r.write(str(out_path)) if out_path is not None else None
+    written = _write_result(r, out_path)
     if plot is not None:
         from hydroservo.simulation.plots import plot_result
 
-        plot_result(r, str(plot))
+        with writing("--plot", plot):
+            plot_result(r, str(plot))
     if as_json:
         _print_json({"scenario": scenario, "metrics": r.metrics, "output": written})
         return
@@ -384,7 +398,7 @@ def bode(
     f_max: Annotated[str, typer.Option("--f-max")] = "100 Hz",
     simulated: Annotated[bool, typer.Option("--simulated", help="also stepped sines of the nonlinear channel")] = False,
     amplitude: Annotated[Optional[list[str]], typer.Option("--amplitude", help="sine amplitude for --simulated (repeatable: one sweep per amplitude)")] = None,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="write the Bode diagram (.png/.svg)")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", callback=figure_option, help="write the Bode diagram (.png/.svg)")] = None,
     as_json: Annotated[bool, typer.Option("--json")] = False,
 ):
     """Bode diagram of the closed position loop (linearised; optionally simulated)."""
@@ -456,7 +470,7 @@ def bode(
 def natural_frequency(
     design: Annotated[Path, typer.Argument(help="design file (TOML)")],
     points: Annotated[int, typer.Option("--points", min=3, max=401)] = 41,
-    plot: Annotated[Optional[Path], typer.Option("--plot")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", callback=figure_option)] = None,
     as_json: Annotated[bool, typer.Option("--json")] = False,
 ):
     """Natural frequency versus stroke, valve closed: linearised, blocked-port formula, Ulrich."""
@@ -491,7 +505,7 @@ def natural_frequency(
 @handles_errors
 def report(
     design: Annotated[Path, typer.Argument(help="design file (TOML)")],
-    outdir: Annotated[Path, typer.Option("-o", "--out", help="output directory (index.html, figures/, data/, results.json)")],
+    outdir: Annotated[Path, typer.Option("-o", "--out", callback=folder_option, help="output directory (index.html, figures/, data/, results.json)")],
     units: Annotated[UnitSystem, typer.Option("--units", help="unit system of tables and figures")] = UnitSystem.both,
     check: Annotated[bool, typer.Option("--check", help="exit 1 if a requirement fails")] = False,
 ):
@@ -535,7 +549,7 @@ def fit_ulrich_command(
     column_length: Annotated[Optional[str], typer.Option("--column-length", help="oil-column length l_s for k_vol and l_eff, e.g. '40 mm'")] = None,
     stroke: Annotated[Optional[str], typer.Option("--stroke", help="full piston stroke; k_vol at mid-stroke, l_s = stroke / 2")] = None,
     units: Annotated[UnitSystem, typer.Option("--units", help="unit system for display")] = UnitSystem.both,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="write the compression-versus-length figure (PNG)")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", callback=figure_option, help="write the compression-versus-length figure (PNG)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable SI output")] = False,
 ):
     """Ulrich's test (seed 001, Figs. 5, 7, 8): bulk modulus and constructive length from compression data."""
@@ -680,7 +694,7 @@ app.add_typer(study_app, name="study")
 @handles_errors
 def study_run(
     study: Annotated[Path, typer.Argument(help="study file (TOML)")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="results (a Parquet dataset folder)")],
+    output: Annotated[Path, typer.Option("-o", "--output", callback=folder_option, help="results (a Parquet dataset folder)")],
     scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")] = None,
     workers: Annotated[Optional[int], typer.Option("--workers", help="local cluster worker processes (default: one per core)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable summary")] = False,
@@ -722,7 +736,7 @@ def study_run(
 @handles_errors
 def study_optimize(
     study: Annotated[Path, typer.Argument(help="study file (TOML) with [objective], [[constraints]], [optimize]")],
-    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="also write every evaluation (Parquet folder)")] = None,
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", callback=folder_option, help="also write every evaluation (Parquet folder)")] = None,
     scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")] = None,
     workers: Annotated[Optional[int], typer.Option("--workers", help="local cluster worker processes (default: one per core)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable result")] = False,
@@ -775,7 +789,7 @@ def study_query(
 @handles_errors
 def study_plot(
     results: Annotated[Path, typer.Argument(help="study results (Parquet)")],
-    out_dir: Annotated[Path, typer.Option("-o", "--out", help="folder for the PNG files")] = Path("study-plots"),
+    out_dir: Annotated[Path, typer.Option("-o", "--out", callback=folder_option, help="folder for the PNG files")] = Path("study-plots"),
 ):
     """Tornado, scatter matrix and histograms with 5/50/95 % percentiles."""
     from hydroservo.studies.analysis import plot
@@ -808,7 +822,7 @@ def platform_kinematics(
     samples: Annotated[int, typer.Option("--samples", min=1, max=100000, help="random poses for the round-trip check")] = 200,
     seed: Annotated[int, typer.Option("--seed")] = 0,
     limits: Annotated[PlatformLimits, typer.Option("--limits")] = PlatformLimits.functional,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="3-D view of the legs at neutral and at the pose (PNG/SVG)")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", callback=figure_option, help="3-D view of the legs at neutral and at the pose (PNG/SVG)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable SI output")] = False,
 ):
     """Leg lengths, joint angles, Jacobian, conditioning and static loads at neutral and at a pose;
@@ -871,7 +885,7 @@ def platform_envelope(
     limits: Annotated[PlatformLimits, typer.Option("--limits", help="functional (less the cushion margin) or stop to stop")] = PlatformLimits.functional,
     samples: Annotated[int, typer.Option("--samples", min=0, max=1000000, help="random poses for the combined workspace")] = 2000,
     seed: Annotated[int, typer.Option("--seed")] = 0,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="excursions and translation slices (PNG/SVG)")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", callback=figure_option, help="excursions and translation slices (PNG/SVG)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable SI output")] = False,
 ):
     """Excursion of each axis alone from neutral (seed 000 Table 1.1 convention) and the combined workspace."""
@@ -912,7 +926,7 @@ def platform_modes(
     pose: Annotated[Optional[list[str]], typer.Option("--pose", help="operating point, axis=quantity (default neutral)")] = None,
     valves: Annotated[str, typer.Option("--valves", help="closed (spools held at null) or open (position loops closed)")] = "closed",
     table: Annotated[bool, typer.Option("--table", help="also the modes at the seed's S = 30 in and S = 15 / 45 in, by all methods")] = False,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="modes versus piston position with the seed's table (PNG/SVG)")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", callback=figure_option, help="modes versus piston position with the seed's table (PNG/SVG)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable SI output")] = False,
 ):
     """Hydraulic modes of the coupled platform (seed 000 §2.3.1): six natural frequencies, damping
@@ -1048,12 +1062,13 @@ def platform_simulate(
             r = simulate_platform(p, scenario, _parse_sets(sets), duration=dur, rtol=rtol, method=method)
     except PlatformSimulationError as exc:
         _simulation_failed(exc, out_path)
-    written = r.write(str(out_path)) if out_path is not None else None
+    written = _write_result(r, out_path)
     if plot is not None:
         from hydroservo.platform.faults import FAULT_SCENARIOS, plot_fault_result
         from hydroservo.platform.plots import plot_platform_result
 
-        (plot_fault_result if scenario in FAULT_SCENARIOS else plot_platform_result)(r, str(plot))
+        with writing("--plot", plot):
+            (plot_fault_result if scenario in FAULT_SCENARIOS else plot_platform_result)(r, str(plot))
     if as_json:
         _print_json({"scenario": scenario, "metrics": r.metrics, "stats": r.stats, "output": written, "notes": r.notes})
         return
@@ -1085,7 +1100,7 @@ def platform_cue(
     duration: Annotated[str, typer.Option("--duration", help="manoeuvre length")] = "10 s",
     simulate: Annotated[bool, typer.Option("--simulate/--no-simulate", help="fly the command on the coupled platform simulation")] = True,
     rtol: Annotated[float, typer.Option("--rtol")] = 1e-6,
-    out_path: Annotated[Optional[Path], typer.Option("--out", help="write the pose command and what the pilot feels (.csv or .parquet)")] = None,
+    out_path: Annotated[Optional[Path], typer.Option("--out", callback=table_option, help="write the pose command and what the pilot feels (.csv or .parquet)")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable SI output")] = False,
 ):
     """Motion cueing: aircraft motion -> classical wash-out -> host frames, D/A, hold and elliptic
@@ -1119,7 +1134,8 @@ def platform_cue(
             tr = run.result.t[:run.result.n_valid]
             for k, ax in enumerate("xyz"):
                 df[f"sim_pilot_f{ax}"] = np.interp(df["time"], tr, run.felt_specific_force[:, k])
-        df.to_parquet(out_path, index=False) if str(out_path).endswith(".parquet") else df.to_csv(out_path, index=False)
+        with writing("--out", out_path):
+            df.to_parquet(out_path, index=False) if str(out_path).endswith(".parquet") else df.to_csv(out_path, index=False)
         res["output"] = str(out_path)
     if as_json:
         _print_json(res)
@@ -1160,7 +1176,7 @@ def platform_test(
     tests: Annotated[Optional[str], typer.Option("--tests", help="comma-separated test names (default all)")] = None,
     quick: Annotated[bool, typer.Option("--quick", help="fewer axes, frequencies and amplitudes")] = False,
     compare_variants: Annotated[bool, typer.Option("--compare", help="also conventional seals (300 lbf) and a symmetric valve, side by side")] = False,
-    out_dir: Annotated[Optional[Path], typer.Option("--out", help="write results.json and the figures here")] = None,
+    out_dir: Annotated[Optional[Path], typer.Option("--out", callback=folder_option, help="write results.json and the figures here")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
 ):
     """AGARD-AR-144 / OMCT-style acceptance tests on the full nonlinear platform simulation, with
@@ -1289,5 +1305,61 @@ def version():
     out.print(f"hydroservo {__version__}")
 
 
+#: how long the garbage collector stays paused at the start of a ``hydroservo`` process
+GC_PAUSE_S = 1.0
+
+
+def _other_threads(*own) -> list:
+    return [t for t in threading.enumerate() if t is not threading.main_thread() and t not in own and t.is_alive()]
+
+
+def main(argv: list[str] | None = None) -> None:
+    """The ``hydroservo`` console command: :data:`app` with a quicker start and end.
+
+    A second ``hydroservo simulate`` spends most of its time importing and, before this,
+    ~0.25 s more tearing the interpreter down (docs/performance.md, fifth round):
+
+    - The garbage collector is paused for the first :data:`GC_PAUSE_S` seconds.  Importing
+      numba, pint, pydantic and typer allocates hundreds of thousands of long-lived objects,
+      and each full collection on the way walks all of them again (~0.08 s); nothing
+      collectable is made that early, and a long command gets its collector back after a
+      second.
+    - After the command, the ``atexit`` handlers run (logging, matplotlib, llvmlite, numba;
+      ~0.2 ms), the standard streams are flushed, and the process ends with ``os._exit``
+      instead of deallocating every module and compiled library one by one.  That is done
+      only when no other thread is alive (a Dask cluster, a progress display): otherwise the
+      interpreter exits normally.  Every file this package writes is closed before the
+      command returns.
+
+    The exit status is the command's (click: 0, 1 for a failed check, 2 for bad input).
+    """
+    gc.disable()
+    timer = threading.Timer(GC_PAUSE_S, gc.enable)
+    timer.daemon = True
+    timer.start()
+    try:
+        app(argv)
+        code = 0
+    except SystemExit as exc:
+        code = exc.code
+    timer.cancel()
+    gc.enable()
+    if not isinstance(code, int):
+        if code is not None:
+            print(code, file=sys.stderr)
+        code = 0 if code is None else 1
+    if _other_threads(timer):
+        sys.exit(code)
+    import atexit
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe (| head) or stream: nothing more to say
+            pass
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    app()
+    main()

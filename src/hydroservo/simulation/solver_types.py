@@ -25,8 +25,6 @@ parameter vector, which event handlers may modify)::
 
 from __future__ import annotations
 
-import sys
-
 import numba as nb
 import numpy as np
 from numba import types
@@ -35,31 +33,41 @@ from numba.core.types.function_type import WrapperAddressProtocol
 from numba.experimental.function_type import _get_wrapper_address
 
 
-def _initialise_numba() -> None:
-    """Initialise numba's CPU target now, without its BLAS probe.
+def _load_cached_code_without_refresh() -> None:
+    """Let numba load cached machine code without first initialising its whole CPU target.
 
-    On first use numba imports ``scipy.linalg.cython_blas`` (~0.2 s, most of scipy.linalg)
-    only to decide whether ``np.correlate`` / ``np.convolve`` in nopython code may call BLAS
-    (``numba.np.arraymath._HAVE_BLAS``); no compiled function of this package uses them.
-    Hiding the module while the target initialises keeps that off every CLI start (the
-    issue's < 2 s second start); those two functions then use numba's plain loop, and
-    ``np.dot`` / ``np.linalg`` in nopython code still load BLAS when they are compiled.
-    Every module here that compiles imports this one first.
+    Before it loads a function from the disk cache numba "refreshes" the target context:
+    it imports every module that implements a Python or NumPy feature in nopython code
+    (``numba.np.npyimpl``, ``arraymath``, ``linalg``, the random generators, typed
+    containers, ...; ~0.24 s, and ~0.1 s more to tear them down at exit), and through
+    ``arraymath`` probes ``scipy.linalg.cython_blas`` (~0.2 s more).  Loading cached code
+    needs none of it: the cached library is complete object code, linked against the C
+    helpers that the context registers when it is created and against the reference-counting
+    runtime, which is still initialised here.  Anything that really compiles goes through
+    numba's compiler, which refreshes the context itself (``CompilerBase.__init__``), so a
+    cache miss compiles exactly as before.  This keeps a second ``hydroservo simulate`` off
+    all of that (the issue's < 2 s second start; docs/performance.md, fifth round).
+
+    The method replaced is ``numba.core.caching.Cache.load_overload`` (numba 0.68: refresh,
+    then ``_load_overload`` under an I/O guard); ``tests/test_simulation.py::
+    test_cli_simulate_start_path_stays_light`` checks that a cached start never refreshes.
     """
-    key = "scipy.linalg.cython_blas"
-    hide = key not in sys.modules
-    if hide:
-        sys.modules[key] = None  # type: ignore[assignment]
-    try:
-        from numba.core.registry import cpu_target
+    from numba.core import caching
+    from numba.core.runtime import rtsys
 
-        cpu_target.target_context.refresh()
-    finally:
-        if hide:
-            del sys.modules[key]
+    if getattr(caching.Cache.load_overload, "_hydroservo", False):
+        return
+
+    def load_overload(self, sig, target_context):
+        rtsys.initialize(target_context)  # cached code calls the runtime's allocator
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    load_overload._hydroservo = True
+    caching.Cache.load_overload = load_overload
 
 
-_initialise_numba()
+_load_cached_code_without_refresh()
 
 _vec = types.float64[::1]
 _mat = types.float64[:, ::1]

@@ -317,6 +317,23 @@ def test_equilibrium_newton_matches_least_squares(monkeypatch):
             np.testing.assert_allclose(y_newton / scale, y_lsq / scale, rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("scenario, sets, why", [
+    ("sine", {"frequency": "-1 Hz"}, "sine.frequency = '-1 Hz' must be positive"),
+    ("sine", {"cycles": "0"}, "sine.cycles = '0' must be positive"),
+    ("chirp", {"f0": "-0.1 Hz"}, "chirp.f0 = '-0.1 Hz' must not be negative"),
+    ("step", {"rate": "0 Hz"}, "step.rate = '0 Hz' must be positive"),
+    ("step", {"start": "-1 ms"}, "step.start = '-1 ms' must not be negative"),
+    ("cushion-drop", {"load": "-10 lbf"}, "cushion-drop.load = '-10 lbf' must be positive"),
+    ("cushion-drop", {"entry_velocity": "0 m/s"}, "must be positive"),
+])
+def test_scenario_parameters_out_of_range_are_input_errors(scenario, sets, why):
+    """A negative frequency or load used to surface as a misleading duration error or as a
+    failed integration (non-finite pressure); each is now named at the boundary."""
+    with pytest.raises(InputError) as exc:
+        simulate(load_design(S500), scenario, sets)
+    assert why in str(exc.value)
+
+
 def test_cli_simulate_bad_parameter_exit_2():
     r = subprocess.run(CLI + ["simulate", str(S500), "--scenario", "cushion-drop", "--set", "end=middle"],
                        capture_output=True, text=True)

@@ -40,10 +40,22 @@ class Param:
     default: Any = _REQUIRED
     doc: str = ""
     choices: tuple[str, ...] = ()
+    #: a quantity must be greater than ``gt`` / at least ``ge`` (SI, in ``unit``), if given
+    gt: float | None = None
+    ge: float | None = None
 
     @property
     def required(self) -> bool:
         return self.default is _REQUIRED
+
+    def check_bounds(self, si: float, raw: Any, fld: str) -> float:
+        """``si`` if it satisfies ``gt`` / ``ge``, else an InputError naming the bound."""
+        unit = f" {self.unit}" if self.unit else ""
+        if self.gt is not None and not si > self.gt:
+            raise InputError(fld, raw, "must be positive" if self.gt == 0 else f"must be greater than {self.gt:g}{unit}")
+        if self.ge is not None and not si >= self.ge:
+            raise InputError(fld, raw, "must not be negative" if self.ge == 0 else f"must be at least {self.ge:g}{unit}")
+        return si
 
     def convert(self, value: Any, where: str) -> Any:
         fld = f"{where}.{self.name}" if where else self.name
@@ -66,12 +78,13 @@ class Param:
             if not isinstance(value, (list, tuple)) or not value:
                 raise InputError(fld, value, f"must be a non-empty list of quantities in {units.dimensionality(self.unit)}")
             return [units.parse(v, self.unit, f"{fld}[{i}]") for i, v in enumerate(value)]
-        return units.parse(value, self.unit, fld)
+        return self.check_bounds(units.parse(value, self.unit, fld), value, fld)
 
 
-def Q(name: str, unit: str = "", default: Any = _REQUIRED, doc: str = "") -> Param:
-    """A quantity parameter (SI unit string; ``""`` for dimensionless)."""
-    return Param(name, unit, "quantity", default, doc)
+def Q(name: str, unit: str = "", default: Any = _REQUIRED, doc: str = "", *, gt: float | None = None,
+      ge: float | None = None) -> Param:
+    """A quantity parameter (SI unit string; ``""`` for dimensionless), optionally bounded below."""
+    return Param(name, unit, "quantity", default, doc, gt=gt, ge=ge)
 
 
 def N(name: str, default: Any = _REQUIRED, doc: str = "") -> Param:

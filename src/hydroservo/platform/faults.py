@@ -287,8 +287,8 @@ def _power_failure_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dic
 @platform_scenario("power-failure", "seed 000 §1.3: loss of power, all six jacks retract through their metering "
                    "orifices and the platform settles on its cushions", [
                        T("pose", default="", doc="pose held before the failure, e.g. 'z=10 in' (default neutral)"),
-                       Q("fail_time", "s", default=0.2),
-                       Q("rate", "Hz", default=100.0),
+                       Q("fail_time", "s", default=0.2, ge=0.0),
+                       Q("rate", "Hz", default=100.0, gt=0.0),
                    ], duration=lambda a: 25.0, metrics=_power_failure_metrics)
 def _power_failure(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     t_end = opts["duration"]
@@ -333,15 +333,15 @@ def _fault_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
 @platform_scenario("jack-bottomed", "seed 000 §7.2: one jack driven to the bottom of its stroke and held on its stop "
                    "while the other five follow a pose sine (the twisting-load case)", [
                        N("leg", default=1, doc="the bottomed leg, 1 .. 6"),
-                       Q("start", "s", default=0.2, doc="when the leg's command starts for the bottom"),
-                       Q("approach_velocity", "m/s", default=units.parse("6 in/s", "m/s", "approach_velocity"),
+                       Q("start", "s", default=0.2, ge=0.0, doc="when the leg's command starts for the bottom"),
+                       Q("approach_velocity", "m/s", default=units.parse("6 in/s", "m/s", "approach_velocity"), gt=0.0,
                          doc="rate of the leg's command ramp to the bottom"),
                        Q("depth", "m", default=0.0,
                          doc="command this far beyond the stroke end (> 0 presses the jack onto its stop)"),
                        T("axis", default="pitch", doc="axis of the pose sine the other legs follow"),
                        T("amplitude", default="3 deg"),
-                       Q("frequency", "Hz", default=0.5),
-                       Q("rate", "Hz", default=200.0),
+                       Q("frequency", "Hz", default=0.5, gt=0.0),
+                       Q("rate", "Hz", default=200.0, gt=0.0),
                    ], duration=lambda a: a["start"] + 0.7 / max(a["approach_velocity"], 1e-6) + 1.0 + 2.0 / a["frequency"]
                    if a["frequency"] > 0 else 1.0, metrics=_fault_metrics)
 def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
@@ -378,8 +378,8 @@ def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
                        N("current", default=None, doc="valve current as a fraction of rated (default: the "
                                                       "amplifier limit, max_current / rated_current)"),
                        T("pose", default="", doc="pose held, e.g. 'z=5 in' (default neutral)"),
-                       Q("start", "s", default=0.2),
-                       Q("rate", "Hz", default=1000.0),
+                       Q("start", "s", default=0.2, ge=0.0),
+                       Q("rate", "Hz", default=1000.0, gt=0.0),
                    ], duration=lambda a: 3.0, metrics=_fault_metrics)
 def _runaway(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     t_end = opts["duration"]

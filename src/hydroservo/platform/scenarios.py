@@ -129,7 +129,7 @@ def _none_metrics(r, st, a):
 
 @platform_scenario("hold", "the platform held at a pose (initial equilibrium; drift and leg loads)", [
     T("pose", default="", doc="axis=quantity pairs separated by commas, e.g. 'z=10 in,pitch=5 deg' (default neutral)"),
-    Q("rate", "Hz", default=200.0),
+    Q("rate", "Hz", default=200.0, gt=0.0),
 ], duration=lambda a: 1.0, metrics=_none_metrics)
 def _hold(model, a, opts):
     q0 = parse_pose_text(a["pose"])
@@ -152,8 +152,8 @@ def _step_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
 @platform_scenario("step", "step of one axis of the pose command", [
     T("axis", default="z", doc="x, y, z, roll, pitch, yaw (or surge, sway, heave)"),
     T("amplitude", default="1 in", doc="step size: a length for x/y/z, an angle for roll/pitch/yaw"),
-    Q("start", "s", default=0.05),
-    Q("rate", "Hz", default=1000.0),
+    Q("start", "s", default=0.05, ge=0.0),
+    Q("rate", "Hz", default=1000.0, gt=0.0),
 ], duration=lambda a: 2.0, metrics=_step_metrics)
 def _step(model, a, opts):
     ax = axis_index(a["axis"])
@@ -172,8 +172,8 @@ def _sine_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
 @platform_scenario("sine", "sine of one axis of the pose command about neutral (faded in over one period)", [
     T("axis", default="z"),
     T("amplitude", default="2 in"),
-    Q("frequency", "Hz", default=0.5),
-    Q("rate", "Hz", default=500.0),
+    Q("frequency", "Hz", default=0.5, gt=0.0),
+    Q("rate", "Hz", default=500.0, gt=0.0),
 ], duration=lambda a: max(10.0, 4.0 / a["frequency"]), metrics=_sine_metrics)
 def _sine(model, a, opts):
     ax = axis_index(a["axis"])
@@ -190,8 +190,8 @@ def _sine(model, a, opts):
 
 @platform_scenario("heave-sine", "heave sine about neutral (the platform-heave-sine benchmark): 2 in at 1 Hz", [
     T("amplitude", default="2 in"),
-    Q("frequency", "Hz", default=1.0),
-    Q("rate", "Hz", default=500.0),
+    Q("frequency", "Hz", default=1.0, gt=0.0),
+    Q("rate", "Hz", default=500.0, gt=0.0),
 ], duration=lambda a: 10.0, metrics=_sine_metrics)
 def _heave_sine(model, a, opts):
     return _sine(model, {"axis": "z", **a}, opts)
@@ -200,9 +200,9 @@ def _heave_sine(model, a, opts):
 @platform_scenario("chirp", "linear frequency sweep of one axis about neutral", [
     T("axis", default="z"),
     T("amplitude", default="1 in"),
-    Q("f0", "Hz", default=0.1),
-    Q("f1", "Hz", default=10.0),
-    Q("rate", "Hz", default=1000.0),
+    Q("f0", "Hz", default=0.1, ge=0.0),
+    Q("f1", "Hz", default=10.0, gt=0.0),
+    Q("rate", "Hz", default=1000.0, gt=0.0),
 ], duration=lambda a: 10.0, metrics=_none_metrics)
 def _chirp(model, a, opts):
     ax = axis_index(a["axis"])

@@ -129,12 +129,13 @@ class MassOrWeight(Param):
     def convert(self, value: Any, where: str) -> Any:
         fld = f"{where}.{self.name}"
         try:
-            return units.parse(value, "kg", fld)
+            si = units.parse(value, "kg", fld)
         except InputError:
             try:
-                return units.parse(value, "N", fld) / units.G_N
+                si = units.parse(value, "N", fld) / units.G_N
             except InputError:
                 raise InputError(fld, value, "must be a mass (e.g. '2100 kg') or a weight (e.g. '4660 lbf')") from None
+        return self.check_bounds(si, value, fld)
 
 
 # --- closed-loop position scenarios ---------------------------------------------
@@ -162,8 +163,8 @@ def _step_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
 @scenario("step", "position step response of the closed loop", [
     Q("amplitude", "m", default=None, doc="step size (default 5 % of the stroke)"),
     Q("position", "m", default=None, doc="starting position (default mid-stroke)"),
-    Q("start", "s", default=0.05, doc="time of the step"),
-    Q("rate", "Hz", default=1000.0, doc="output sample rate (1 kHz resolves the hydraulic modes, < 100 Hz here)"),
+    Q("start", "s", default=0.05, doc="time of the step", ge=0.0),
+    Q("rate", "Hz", default=1000.0, doc="output sample rate (1 kHz resolves the hydraulic modes, < 100 Hz here)", gt=0.0),
 ], duration=lambda a: 2.0, metrics=_step_metrics)
 def _step(ch, a, opts):
     x0 = _position(ch, a["position"])
@@ -193,10 +194,10 @@ def _harmonic_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
 
 @scenario("sine", "sinusoidal position command", [
     Q("amplitude", "m", default=None, doc="amplitude (default 2 % of the stroke)"),
-    Q("frequency", "Hz", default=1.0),
-    Q("cycles", "", default=5.0),
+    Q("frequency", "Hz", default=1.0, gt=0.0),
+    Q("cycles", "", default=5.0, gt=0.0),
     Q("position", "m", default=None),
-    Q("rate", "Hz", default=None, doc="output sample rate (default 200 per period, at least 1 kHz)"),
+    Q("rate", "Hz", default=None, doc="output sample rate (default 200 per period, at least 1 kHz)", gt=0.0),
 ], duration=lambda a: a["cycles"] / a["frequency"], metrics=_harmonic_metrics)
 def _sine(ch, a, opts):
     x0 = _position(ch, a["position"])
@@ -209,11 +210,11 @@ def _sine(ch, a, opts):
 
 @scenario("chirp", "linear frequency sweep of the position command", [
     Q("amplitude", "m", default=None, doc="amplitude (default 1 % of the stroke)"),
-    Q("f0", "Hz", default=0.1),
-    Q("f1", "Hz", default=20.0),
-    Q("duration", "s", default=10.0),
+    Q("f0", "Hz", default=0.1, ge=0.0),
+    Q("f1", "Hz", default=20.0, gt=0.0),
+    Q("duration", "s", default=10.0, gt=0.0),
     Q("position", "m", default=None),
-    Q("rate", "Hz", default=None, doc="output sample rate (default 50 x f1, at least 1 kHz)"),
+    Q("rate", "Hz", default=None, doc="output sample rate (default 50 x f1, at least 1 kHz)", gt=0.0),
 ], duration=lambda a: a["duration"], metrics=lambda r, s, a: {})
 def _chirp(ch, a, opts):
     x0 = _position(ch, a["position"])
@@ -241,11 +242,11 @@ def _reversal_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
 
 
 @scenario("reversal", "seed 000 §2.1: 0.5 Hz sine at 10 % of full command; spurious acceleration at velocity reversal", [
-    Q("frequency", "Hz", default=0.5),
-    Q("fraction", "", default=0.10, doc="fraction of the full command (half the stroke)"),
-    Q("cycles", "", default=2.0),
+    Q("frequency", "Hz", default=0.5, gt=0.0),
+    Q("fraction", "", default=0.10, doc="fraction of the full command (half the stroke)", gt=0.0),
+    Q("cycles", "", default=2.0, gt=0.0),
     Q("position", "m", default=None),
-    Q("rate", "Hz", default=2000.0),
+    Q("rate", "Hz", default=2000.0, gt=0.0),
 ], duration=lambda a: a["cycles"] / a["frequency"], metrics=_reversal_metrics)
 def _reversal(ch, a, opts):
     x0 = _position(ch, a["position"])
@@ -269,8 +270,8 @@ def _runaway_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
 @scenario("runaway", "servovalve hard-over into an end (open loop from a held position)", [
     T("direction", ("extend", "retract"), default="extend"),
     Q("position", "m", default=None),
-    Q("start", "s", default=0.01),
-    Q("rate", "Hz", default=20000.0),
+    Q("start", "s", default=0.01, ge=0.0),
+    Q("rate", "Hz", default=20000.0, gt=0.0),
 ], duration=lambda a: 3.0, metrics=_runaway_metrics)
 def _runaway(ch, a, opts):
     x0 = _position(ch, a["position"])
@@ -307,8 +308,8 @@ def _power_failure_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> 
 
 @scenario("power-failure", "seed 000 §1.3: loss of power, the jack retracts through the metering orifice", [
     Q("position", "m", default=None, doc="position held before the failure (default mid-stroke)"),
-    Q("fail_time", "s", default=0.1),
-    Q("rate", "Hz", default=500.0),
+    Q("fail_time", "s", default=0.1, ge=0.0),
+    Q("rate", "Hz", default=500.0, gt=0.0),
 ], duration=lambda a: 20.0, metrics=_power_failure_metrics)
 def _power_failure(ch, a, opts):
     x0 = _position(ch, a["position"])
@@ -363,12 +364,12 @@ def _cushion_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
 
 
 @scenario("cushion-drop", "seed 000 §4.2: the piston driven into an end cushion", [
-    MassOrWeight("load", "kg", default=None, doc="moving load as a mass or a weight (e.g. '4660 lbf'); default the design's"),
-    Q("entry_velocity", "m/s", default=None, doc="velocity at cushion entry (default the design's cushion entry velocity)"),
+    MassOrWeight("load", "kg", default=None, doc="moving load as a mass or a weight (e.g. '4660 lbf'); default the design's", gt=0.0),
+    Q("entry_velocity", "m/s", default=None, doc="velocity at cushion entry (default the design's cushion entry velocity)", gt=0.0),
     T("end", ("cap", "rod"), default="cap"),
     T("orientation", ("vertical", "horizontal"), default="vertical"),
     T("drive", ("hardover", "none"), default="hardover"),
-    Q("rate", "Hz", default=100000.0, doc="output sample rate (the energy integrals use it)"),
+    Q("rate", "Hz", default=100000.0, doc="output sample rate (the energy integrals use it)", gt=0.0),
 ], duration=lambda a: 0.5, metrics=_cushion_metrics)
 def _cushion_drop(ch, a, opts):
     d = ch.design

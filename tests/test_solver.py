@@ -670,67 +670,93 @@ def test_bdf_arrow_factorisation_and_failures():
 
 def test_direct_call_checks_its_arguments():
     """The kernels are called through their compiled entry point (no per-call type dispatch);
-    an argument of any other type goes through numba's dispatcher, which converts or refuses
-    it: never to the entry point unchecked."""
+    an array of any other type, layout or rank goes through numba's dispatcher, which converts
+    or refuses it: never to the entry point unchecked."""
     import numba as nb
     from numba import types
 
-    from hydroservo.simulation.solver_types import RHS_TYPE, DirectCall, by_address
+    from hydroservo.simulation.solver_types import DirectCall
 
-    @nb.njit(types.float64(RHS_TYPE, types.float64[::1], types.int64))
-    def first_rate(f, y, i):
-        d = np.empty(y.size)
-        f(0.0, y, y, d)
-        return d[i]
+    @nb.njit(types.float64(types.float64[::1], types.int64))
+    def pick(y, i):
+        return y[i]
 
-    @rhs_function(allocation_free=True)
-    def negate(t, y, p, d):
-        for k in range(y.size):
-            d[k] = -p[k]
-
-    @nb.cfunc(types.void(types.float64, types.float64[::1]))
-    def wrong_signature(t, y):
-        pass
-
-    call = DirectCall(first_rate)
+    call = DirectCall(pick)
     y = np.arange(1.0, 5.0)
-    assert call(by_address(negate), y, 2) == -3.0
+    assert call(y, 2) == 3.0
     dispatched = []
 
     def spy(*args):
         dispatched.append(args)
-        return first_rate(*args)
+        return pick(*args)
 
     call.dispatcher = spy
-    assert call(by_address(negate), y, 1) == -2.0 and not dispatched  # the entry point, checked
-    assert call(negate, y, 0) == -1.0 and len(dispatched) == 1  # a dispatcher: numba converts it
+    assert call(y, 1) == 2.0 and not dispatched  # the entry point, checked
     for bad in (y[::2], y.astype(np.float32), y.reshape(2, 2), list(y)):
         with pytest.raises(TypeError):
-            call(by_address(negate), bad, 0)
-    with pytest.raises(TypeError):
-        call(wrong_signature, y, 0)
-    assert len(dispatched) == 6
+            call(bad, 0)
+    assert len(dispatched) == 4
 
 
-def test_allocation_free_functions_are_passed_by_cached_address():
-    """An allocation-free model function goes to the kernel by its compiled address, looked up
-    once; other dispatchers pass unchanged; one that allocates does not compile."""
-    from hydroservo.simulation.solver_types import by_address
+def test_model_functions_reach_the_kernel_by_their_addresses():
+    """Every compiled model function goes to the kernel as [c_address, jit_address], looked
+    up once per function object: an allocation-free dispatcher, a dispatcher compiled with
+    the runtime (both with their jit address, so exceptions come back), a cfunc (no jit
+    address).  A wrong signature or a plain object is refused; a function that allocates
+    does not compile allocation-free."""
+    import numba as nb
+
+    from hydroservo.simulation.solver_types import JAC_SIGNATURE, RHS_SIGNATURE, addresses, no_jac
 
     @rhs_function(allocation_free=True)
     def decay(t, y, p, d):
         d[0] = -p[0] * y[0]
 
-    w1, w2 = by_address(decay), by_address(decay)
-    assert w1 is w2 and w1.__wrapper_address__() > 0
-    assert by_address(ramp_rhs) is ramp_rhs  # compiled with the runtime: passed as it is
+    a1, a2 = addresses(decay, RHS_SIGNATURE), addresses(decay, RHS_SIGNATURE)
+    assert a1 is a2 and a1.dtype == np.int64 and a1[0] > 0 and a1[1] > 0
+    assert addresses(ramp_rhs, RHS_SIGNATURE)[1] > 0  # compiled with the runtime: same path
+    stand_in = addresses(no_jac, JAC_SIGNATURE)
+    assert stand_in[0] == no_jac.address and stand_in[1] == 0
+    with pytest.raises(TypeError):
+        addresses(no_jac, RHS_SIGNATURE)
+    with pytest.raises(TypeError):
+        addresses(lambda t, y, p, d: None, RHS_SIGNATURE)
     r = solve(decay, None, 0.0, 1.0, [1.0], [2.0], [0.0, 1.0], rtol=1e-10, atol=1e-12, autonomous=True)
     assert r.y[-1, 0] == pytest.approx(math.exp(-2.0), rel=1e-8)
+
+    @nb.njit
+    def lazy(t, y, p, d):  # no signature yet: compiled for the solver's when first passed
+        d[0] = -p[0] * y[0]
+
+    r2 = solve(lazy, None, 0.0, 1.0, [1.0], [2.0], [0.0, 1.0], rtol=1e-10, atol=1e-12, autonomous=True)
+    np.testing.assert_array_equal(r2.y, r.y)
     with pytest.raises(Exception):
         @rhs_function(allocation_free=True)
         def allocating(t, y, p, d):
             tmp = np.zeros(1)
             d[0] = tmp[0]
+
+
+def test_exception_in_a_model_function_reaches_the_caller():
+    """A model function called through its jit address carries its exception back out of
+    the kernel (with or without the reference-counting runtime)."""
+    import numba as nb
+
+    @nb.njit
+    def fails_late(t, y, p, d):
+        if t > 0.5:
+            raise ValueError("rhs refused t > 0.5")
+        d[0] = -y[0]
+
+    @rhs_function(allocation_free=True)
+    def fails_late_nrt_free(t, y, p, d):
+        if t > 0.5:
+            raise ValueError("allocation-free rhs refused t > 0.5")
+        d[0] = -y[0]
+
+    for fn, msg in ((fails_late, "rhs refused"), (fails_late_nrt_free, "allocation-free rhs refused")):
+        with pytest.raises(ValueError, match=msg):
+            solve(fn, None, 0.0, 1.0, [1.0], [0.0], [0.0, 1.0], autonomous=True)
 
 
 def test_gauss_jordan_inverse_every_size():

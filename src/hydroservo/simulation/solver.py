@@ -41,9 +41,14 @@ from ..errors import CalculationError, InputError
 from .solver_tableaus import TABLEAUS
 from .solver_types import (
     CONTINUE,
+    DFDT_SIGNATURE,
+    EVENTS_SIGNATURE,
+    HANDLER_SIGNATURE,
+    JAC_SIGNATURE,
+    RHS_SIGNATURE,
     STOP,
     DirectCall,
-    by_address,
+    addresses,
     continue_at_event,
     no_dfdt,
     no_events,
@@ -384,12 +389,12 @@ def solve(
         instead of O(n^3).  Entries outside the pattern are ignored, so give it
         only for a model whose Jacobian has that structure.
 
-    Each call has a fixed cost of roughly 0.05-0.1 ms on top of the integration: argument
+    Each call has a fixed cost of roughly 0.04-0.07 ms on top of the integration: argument
     checks, and the kernel called through its compiled entry point
-    (:class:`~hydroservo.simulation.solver_types.DirectCall`: no per-call type dispatch), which
-    unboxes the arguments (~3.5 us per function argument).  A model function that is a plain
-    dispatcher sends the call through numba's dispatcher (~0.1 ms more); one decorated
-    ``allocation_free`` is passed by its cached address.
+    (:class:`~hydroservo.simulation.solver_types.DirectCall`: no per-call type dispatch).  The
+    model functions reach the kernel as their compiled addresses, looked up once per function
+    object (:func:`~hydroservo.simulation.solver_types.addresses`), so any numba dispatcher of
+    the right signature costs the same, and an exception raised in one reaches the caller.
     """
     import time
 
@@ -497,18 +502,18 @@ def solve(
     A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays("rodas5p" if method == "bdf" else method)
     start = time.perf_counter()
     (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = kernel(
-        by_address(rhs),
-        by_address(no_jac if jac is None else jac),
+        addresses(rhs, RHS_SIGNATURE),
+        addresses(no_jac if jac is None else jac, JAC_SIGNATURE),
         0 if jac is None else 1,
         color_ptr,
         color_cols,
         pattern,
-        by_address(dfdt),
+        addresses(dfdt, DFDT_SIGNATURE),
         time_mode,
-        by_address(events),
+        addresses(events, EVENTS_SIGNATURE),
         n_events,
         dirs,
-        by_address(stop_at_event if handler is None else handler),
+        addresses(stop_at_event if handler is None else handler, HANDLER_SIGNATURE),
         t0,
         t1,
         y0a,

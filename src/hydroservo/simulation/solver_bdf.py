@@ -47,6 +47,7 @@ from .solver_kernel import (
     _factor_any,
     _first_event,
     _first_nonfinite,
+    _functions,
     _jacobian,
     _linear_algebra_buffers,
     _matvec_row,
@@ -138,11 +139,13 @@ def _lin_solve(W, b, U, c, nb_, bs, zbuf):
 
 @nb.njit(_SIGNATURE, cache=True, error_model="numpy")
 def integrate_bdf(
-    rhs, jac, use_jac, color_ptr, color_cols, pattern, dfdt, time_mode, events, n_events, directions, handler,
+    rhs_at, jac_at, use_jac, color_ptr, color_cols, pattern, dfdt_at, time_mode, events_at, n_events, directions,
+    handler_at,
     t0, t1, y0, p, t_eval, rtol, atol, h_max, h_init, max_steps, tstops, max_events,
     A, C, c_, d_, m_, e_, H, gamma_, order_, error_order, controller, arrow_nb, arrow_bs,
 ):
     """Integrate y' = rhs(t, y, p) from t0 to t1 by the NDF; the contract of solver_kernel.integrate."""
+    rhs, jac, dfdt, events, handler = _functions(rhs_at, jac_at, dfdt_at, events_at, handler_at)
     n = y0.size
     n_out = t_eval.size
     n_stops = tstops.size

@@ -27,7 +27,7 @@ import numba as nb
 import numpy as np
 from numba import types
 
-from .solver_types import DFDT_TYPE, EVENTS_TYPE, HANDLER_TYPE, JAC_TYPE, RHS_TYPE
+from .solver_types import ADDRESS_TYPE, as_dfdt, as_events, as_handler, as_jac, as_rhs
 
 # status codes (kept in sync with solver.py)
 OK = 0
@@ -709,6 +709,13 @@ def _same_signs(g1, g2, n_events, k, g_ref_k):
     return True
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _functions(rhs_at, jac_at, dfdt_at, events_at, handler_at):
+    """Both kernels' model functions from their address arrays (solver_types.addresses)."""
+    return (as_rhs(rhs_at[0], rhs_at[1]), as_jac(jac_at[0], jac_at[1]), as_dfdt(dfdt_at[0], dfdt_at[1]),
+            as_events(events_at[0], events_at[1]), as_handler(handler_at[0], handler_at[1]))
+
+
 _RETURN = types.Tuple(
     (
         types.float64[:, ::1],  # out
@@ -727,18 +734,18 @@ _RETURN = types.Tuple(
 )
 
 _SIGNATURE = _RETURN(
-    RHS_TYPE,  # rhs
-    JAC_TYPE,  # jac
+    ADDRESS_TYPE,  # rhs: [c_address, jit_address] (solver_types.addresses)
+    ADDRESS_TYPE,  # jac: [c_address, jit_address] (solver_types.addresses)
     types.int64,  # use_jac
     types.int64[::1],  # color_ptr: column groups for the finite-difference Jacobian
     types.int64[::1],  # color_cols
     types.boolean[:, ::1],  # pattern: sparsity of df/dy
-    DFDT_TYPE,  # dfdt
+    ADDRESS_TYPE,  # dfdt: [c_address, jit_address] (solver_types.addresses)
     types.int64,  # time_mode: 0 finite difference, 1 autonomous, 2 dfdt()
-    EVENTS_TYPE,  # events
+    ADDRESS_TYPE,  # events: [c_address, jit_address] (solver_types.addresses)
     types.int64,  # n_events
     types.int64[::1],  # directions
-    HANDLER_TYPE,  # handler
+    ADDRESS_TYPE,  # handler: [c_address, jit_address] (solver_types.addresses)
     types.float64,  # t0
     types.float64,  # t1
     types.float64[::1],  # y0
@@ -769,18 +776,18 @@ _SIGNATURE = _RETURN(
 
 @nb.njit(_SIGNATURE, cache=True, error_model="numpy")
 def integrate(
-    rhs,
-    jac,
+    rhs_at,
+    jac_at,
     use_jac,
     color_ptr,
     color_cols,
     pattern,
-    dfdt,
+    dfdt_at,
     time_mode,
-    events,
+    events_at,
     n_events,
     directions,
-    handler,
+    handler_at,
     t0,
     t1,
     y0,
@@ -808,6 +815,7 @@ def integrate(
     arrow_bs,
 ):
     """Integrate y' = rhs(t, y, p) from t0 to t1 (t1 > t0); see solver.solve for the contract."""
+    rhs, jac, dfdt, events, handler = _functions(rhs_at, jac_at, dfdt_at, events_at, handler_at)
     n = y0.size
     s = c.size
     nq = H.shape[0]

@@ -50,6 +50,22 @@ def scipy_functions(rhs, jac, p, n):
     return f, J
 
 
+def _counting(method, counter: list):
+    """scipy's solver class ``method`` that counts its steps in ``counter[0]`` (with ``t_eval``
+    solve_ivp returns only the output times, not the steps)."""
+    import scipy.integrate
+
+    base = getattr(scipy.integrate, method) if isinstance(method, str) else method  # "LSODA" -> scipy.integrate.LSODA
+
+    class Counting(base):
+        def _step_impl(self):
+            counter[0] += 1
+            return super()._step_impl()
+
+    Counting.__name__ = f"Counting{base.__name__}"
+    return Counting
+
+
 def solve_scipy(
     rhs,
     t0,
@@ -88,6 +104,8 @@ def solve_scipy(
     kw = {} if J is None else {"jac": J}
     if math.isfinite(h_max):
         kw["max_step"] = h_max
+    counter = [0]
+    solver_class = _counting(method, counter)
     start = time.perf_counter()
     for i in range(len(bounds) - 1):
         a, b = bounds[i], bounds[i + 1]
@@ -96,22 +114,27 @@ def solve_scipy(
         b_int = b if last else float(np.nextafter(b, -np.inf))
         sel = (te >= a) & (te <= b) if i == 0 else (te > a) & (te <= b)
         idx = np.nonzero(sel)[0]
-        sol = solve_ivp(f, (a, b_int), y, method=method, rtol=rtol, atol=atol, dense_output=True, **kw)
+        inner = idx[te[idx] <= b_int]
+        # outputs through solve_ivp's t_eval (how one calls it; ~5 % faster than
+        # dense_output=True and evaluating afterwards), plus the segment's end for the next one
+        seg_t = te[inner]
+        if not (seg_t.size and seg_t[-1] == b_int):
+            seg_t = np.append(seg_t, b_int)
+        steps_before = counter[0]
+        sol = solve_ivp(f, (a, b_int), y, method=solver_class, rtol=rtol, atol=atol, t_eval=seg_t, **kw)
         nfev += sol.nfev
         njev += sol.njev
         nlu += sol.nlu
-        nsteps += max(sol.t.size - 1, 0)
+        nsteps += counter[0] - steps_before
+        got = sol.y.shape[1]  # t_eval points reached
+        k = min(got, inner.size)
+        if k:
+            ys[inner[:k]] = sol.y[:, :k].T
         if not sol.success:
             ok = False
-            msg = f"{sol.message} (t = {sol.t[-1]:.10g})"
-            reached = idx[te[idx] <= sol.t[-1]]
-            if reached.size and sol.sol is not None:
-                ys[reached] = np.atleast_2d(sol.sol(te[reached])).T
+            msg = f"{sol.message} (t = {sol.t[-1] if sol.t.size else a:.10g})"
             break
         y = sol.y[:, -1].copy()
-        inner = idx[te[idx] <= b_int]
-        if inner.size:
-            ys[inner] = np.atleast_2d(sol.sol(te[inner])).T
         ys[idx[te[idx] > b_int]] = y
     wall = time.perf_counter() - start
     return ScipyResult(te, ys, ok, msg or "ok", nfev, njev, nlu, nsteps, wall)

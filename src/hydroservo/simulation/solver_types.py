@@ -25,12 +25,15 @@ parameter vector, which event handlers may modify)::
 
 from __future__ import annotations
 
+import warnings
+
 import numba as nb
 import numpy as np
 from numba import types
+from numba.core.errors import NumbaExperimentalFeatureWarning
 from numba.core.ccallback import CFunc
-from numba.core.types.function_type import WrapperAddressProtocol
-from numba.experimental.function_type import _get_wrapper_address
+from numba.core.dispatcher import Dispatcher
+from numba.experimental.function_type import _get_jit_address, _get_wrapper_address
 
 
 def _load_cached_code_without_refresh() -> None:
@@ -97,20 +100,14 @@ def _decorator(signature):
         ``_nrt=False`` compiler flag): no array may be allocated inside (numba refuses to
         compile one that does), and in exchange the array views the function makes cost
         nothing -- with the runtime each view is an atomic increment and decrement, which
-        was ~80 ns of the channel's ~180 ns right-hand side (docs/performance.md).  Such a
-        function must not raise either: ``solve()`` passes it to the kernel by its compiled
-        address (:func:`by_address`), which saves ~0.1 ms per call but does not carry a
-        Python exception back.
+        was ~80 ns of the channel's ~180 ns right-hand side (docs/performance.md).
         """
         opts = {"cache": True, "error_model": "numpy"}
         if allocation_free:
             opts["_nrt"] = False
 
         def wrap(f):
-            disp = nb.njit(signature, **opts)(f)
-            if allocation_free:
-                disp._address_signature = signature  # solve() may pass it by address (by_address)
-            return disp
+            return nb.njit(signature, **opts)(f)
 
         return wrap if fn is None else wrap(fn)
 
@@ -129,60 +126,112 @@ dfdt_function = _decorator(DFDT_SIGNATURE)
 handler_function = _decorator(HANDLER_SIGNATURE)
 
 
-class _Address(WrapperAddressProtocol):
-    """A compiled function by its address and signature (numba's wrapper-address protocol)."""
+# The kernels make first-class function values (``_from_addresses``); numba flags that
+# feature as experimental each time it compiles them (a cache miss), which would only be noise.
+warnings.filterwarnings("ignore", message="First-class function type feature is experimental",
+                        category=NumbaExperimentalFeatureWarning)
 
-    def __init__(self, address: int, signature):
-        self._address, self._signature = address, signature
-
-    def __wrapper_address__(self):
-        return self._address
-
-    def signature(self):
-        return self._signature
+#: a model function as the kernels take it: int64 ``[c_address, jit_address]`` (see :func:`addresses`)
+ADDRESS_TYPE = types.int64[::1]
 
 
-_BY_ADDRESS: dict = {}
+def _from_addresses(fntype):
+    """A nopython intrinsic ``(c_address, jit_address) -> fntype``: the first-class function
+    value numba would unbox from a compiled function object, built from its two addresses.
+
+    numba's value of a ``FunctionType`` is the struct (``c_addr``: the cfunc wrapper, C calling
+    convention; ``py_addr``: the Python object, used only to box the value or to recover a
+    missing ``c_addr``; ``jit_addr``: the function itself, numba's calling convention, which
+    carries exceptions back).  A call goes through ``jit_addr`` when it is not null
+    (``numba.core.lowering._lower_call_FunctionType``), else through ``c_addr``.  Unboxing a
+    function argument costs ~3.4 us (numba imports a module, unpickles the signature and asks
+    two Python functions for the addresses, every call); an int64 array costs ~0.2 us, and the
+    addresses are looked up once per function object (:func:`addresses`).
+    """
+    from llvmlite import ir
+    from numba.core import cgutils
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def from_addresses(typingctx, c_addr, jit_addr):
+        if not (isinstance(c_addr, types.Integer) and isinstance(jit_addr, types.Integer)):
+            return None
+
+        def codegen(context, builder, signature, args):
+            voidptr = context.get_value_type(types.voidptr)
+            fn = cgutils.create_struct_proxy(fntype)(context, builder)
+            fn.c_addr = builder.inttoptr(args[0], voidptr)
+            fn.py_addr = ir.Constant(voidptr, None)  # never boxed: the kernels only call it
+            fn.jit_addr = builder.inttoptr(args[1], voidptr)
+            return fn._getvalue()
+
+        return fntype(types.int64, types.int64), codegen
+
+    return from_addresses
 
 
-def by_address(fn):
-    """The kernel argument for a model function: an ``allocation_free`` dispatcher or a
-    ``cfunc`` as its cached compiled address (numba otherwise looks the address up again on
-    every call of the kernel: ~40-60 us per dispatcher argument, and for a cfunc a comparison
-    of signatures, ~2 us), anything else unchanged."""
-    sig = getattr(fn, "_address_signature", None)
-    if sig is None and isinstance(fn, CFunc):
-        sig = fn._sig
-    if sig is None:
-        return fn
-    key = id(fn)
-    hit = _BY_ADDRESS.get(key)
-    if hit is None or hit[0] is not fn:
-        hit = (fn, _Address(_get_wrapper_address(fn, sig), sig))
-        _BY_ADDRESS[key] = hit
-    return hit[1]
+as_rhs = _from_addresses(RHS_TYPE)
+as_jac = _from_addresses(JAC_TYPE)
+as_events = _from_addresses(EVENTS_TYPE)
+as_dfdt = _from_addresses(DFDT_TYPE)
+as_handler = _from_addresses(HANDLER_TYPE)
+
+_ADDRESSES: dict = {}
+
+
+def addresses(fn, signature) -> np.ndarray:
+    """``fn`` as the kernels take it: int64 ``[c_address, jit_address]`` for ``signature``.
+
+    - a numba dispatcher: its cfunc wrapper and its compiled function (compiled for
+      ``signature`` now if it is not yet, or numba's typing error if it cannot be); the kernel
+      calls the compiled function, so an exception raised in it reaches the caller;
+    - a ``cfunc`` of exactly ``signature`` (the stand-ins below): its address, no jit address;
+    - an object of numba's wrapper-address protocol: ``__wrapper_address__()``, no jit address
+      (its ``signature()``, if it has one, must be ``signature``).
+
+    Looked up once per function object (the array is cached with a reference to ``fn``, so
+    the compiled code it points to stays alive).
+    """
+    key = (id(fn), signature)
+    hit = _ADDRESSES.get(key)
+    if hit is not None and hit[0] is fn:
+        return hit[1]
+    if isinstance(fn, Dispatcher):
+        pair = (_get_wrapper_address(fn, signature), _get_jit_address(fn, signature))
+    elif isinstance(fn, CFunc):
+        if fn._sig != signature:
+            raise TypeError(f"cfunc {fn.__name__} has signature {fn._sig}, the solver needs {signature}")
+        pair = (fn.address, 0)
+    elif hasattr(fn, "__wrapper_address__"):
+        own = getattr(fn, "signature", None)
+        if callable(own) and own() != signature:
+            raise TypeError(f"{fn!r} has signature {own()}, the solver needs {signature}")
+        pair = (int(fn.__wrapper_address__()), 0)
+    else:
+        raise TypeError(f"{fn!r} is not a numba-compiled function")
+    if pair[0] <= 0:
+        raise TypeError(f"{fn!r} has no compiled address for {signature}")
+    arr = np.array(pair, dtype=np.int64)
+    _ADDRESSES[key] = (fn, arr)
+    return arr
 
 
 class DirectCall:
     """Call a dispatcher compiled for exactly one signature through its compiled entry point.
 
     A numba dispatcher resolves the type of every argument on every call before it picks
-    the compiled version; for the solver kernels (37 arguments, five of them functions
-    whose ``typeof`` builds a ``FunctionType`` each time) that costs ~90 us per call, half of
-    a short simulation's fixed cost (docs/performance.md).  The compiled entry point skips
-    the resolution but trusts its arguments, so each array is checked here (type, dtype,
-    rank, C order: ~0.2 us), and each function must be a compiled function of exactly the
-    declared signature (a :func:`by_address` address or a ``cfunc``); any other argument goes
-    through the dispatcher, which converts it or raises numba's usual ``TypeError``.  Scalars
-    are converted with checks by the entry point itself.
+    the compiled version (~20 us for the solver kernels' 37 arguments).  The compiled entry
+    point skips the resolution but trusts its arguments, so each array is checked here (type,
+    dtype, rank, C order: ~0.2 us); an argument that fails goes through the dispatcher, which
+    converts it or raises numba's usual ``TypeError``.  Scalars are converted with checks by
+    the entry point itself.  (Function arguments are not accepted: the kernels take model
+    functions as address arrays, :func:`addresses`.)
     """
 
     def __init__(self, dispatcher):
         self.dispatcher = dispatcher
         self._entry = None
         self._arrays: tuple = ()
-        self._functions: tuple = ()
-        self._checked: dict = {}  # (position, id) -> function whose signature matched
 
     def _resolve(self) -> None:
         ovs = self.dispatcher.overloads
@@ -192,8 +241,7 @@ class DirectCall:
         (sig, cres), = ovs.items()
         self._arrays = tuple((i, np.dtype(t.dtype.name), t.ndim) for i, t in enumerate(sig)
                              if isinstance(t, types.Array) and t.layout == "C")
-        self._functions = tuple((i, t.signature) for i, t in enumerate(sig) if isinstance(t, types.FunctionType))
-        if len(self._arrays) + len(self._functions) + sum(isinstance(t, (types.Integer, types.Float)) for t in sig) \
+        if len(self._arrays) + sum(isinstance(t, (types.Integer, types.Float)) for t in sig) \
                 != len(sig):  # pragma: no cover - an argument type this class does not check
             self._entry = self.dispatcher
             return
@@ -206,33 +254,14 @@ class DirectCall:
             a = args[i]
             if not (type(a) is np.ndarray and a.dtype == dt and a.ndim == nd and a.flags.c_contiguous):
                 return self.dispatcher(*args)
-        checked = self._checked
-        for i, sig in self._functions:
-            fn = args[i]
-            if checked.get((i, id(fn))) is not fn:  # numba's Signature.__eq__ is slow: check once
-                if _signature_of(fn) != sig:
-                    return self.dispatcher(*args)
-                checked[(i, id(fn))] = fn
         return self._entry(*args)
-
-
-def _signature_of(fn):
-    """The signature of a compiled function known to carry exactly one, else None."""
-    if isinstance(fn, _Address):
-        return fn._signature
-    if isinstance(fn, CFunc):
-        return fn._sig
-    return None
 
 
 # --- stand-ins for the optional functions --------------------------------
 #
-# These are numba ``cfunc`` objects rather than jit dispatchers: passing a
-# dispatcher as a first-class function costs ~50 us per solve() call (numba
-# looks its addresses up again each time), a cfunc only an attribute read.
-# They never raise, so the cfunc wrapper's lack of exception propagation
-# does not matter here.  (Model functions stay dispatchers so that an
-# exception raised in them reaches the caller.)
+# numba ``cfunc`` objects: the kernel calls them through their C wrapper (no jit
+# address, :func:`addresses`).  They never raise, so the wrapper's lack of
+# exception propagation does not matter here.
 
 
 def _stand_in(signature):

@@ -444,3 +444,26 @@ def test_bdf_method_agrees_with_rodas5p_and_bad_method_exits_2(s500):
     r = subprocess.run(CLI + ["simulate", str(S500), "--scenario", "step", "--method", "euler"],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "method" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_spear_segment_boundaries_are_switching_surfaces():
+    """The cushion spear's orifice area is one quadratic per segment (seed 000 §4.1): its
+    switching function changes sign at every segment boundary and nowhere else, and stays
+    positive outside the cushion (no spurious crossing at entry, which has its own)."""
+    ch = Channel.from_design(load_design(S500))
+    from hydroservo.simulation.run import solver_inputs
+
+    _, p = solver_inputs(ch, equilibrium(ch, 0.5 * ch.get("stroke")))
+    for off_n, off_seg in ((L.P_N_SEG_CAP, L.P_SEG_CAP), (L.P_N_SEG_ROD, L.P_SEG_ROD)):
+        n = int(p[off_n])
+        if n == 0:
+            continue
+        lengths = p[off_seg:off_seg + 4 * n:4]
+        bounds = np.cumsum(lengths)
+        pen = np.linspace(-0.1 * bounds[-1], 1.2 * bounds[-1], 20001)
+        g = np.array([M._segment_switch(x, p, off_n, off_seg) for x in pen])
+        assert np.all(g[pen <= 0] > 0)
+        flips = pen[1:][np.sign(g[1:]) * np.sign(g[:-1]) < 0]
+        # one sign change per boundary (the last: where the area stops following the spear)
+        assert len(flips) == n, (flips, bounds)
+        np.testing.assert_allclose(flips, bounds, atol=2 * (pen[1] - pen[0]))

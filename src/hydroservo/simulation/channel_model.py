@@ -478,13 +478,36 @@ def rhs(t, y, p, dydt):
         dydt[i] = p[L.P_D_FULL + int(p[L.P_ACTIVE + i])]
 
 
-N_EVENTS = 10
+N_EVENTS = 12
+
+
+@_jit
+def _segment_switch(penetration, p, off_n, off_seg):
+    """A switching function that changes sign at every boundary of the spear's segments:
+    (-1)^i min(s, L_i - s) in segment i (local coordinate s), (-1)^n (s - L_last) past the
+    last; positive (and no crossing) outside the cushion.  The orifice area is one quadratic
+    per segment (seed 000 §4.1, eqs. 4.20-4.25), so its slope -- or the area itself -- jumps
+    at each boundary."""
+    n = int(p[off_n])
+    if penetration <= 0.0 or n == 0:
+        return 1.0
+    start = 0.0
+    sign = 1.0
+    for i in range(n):
+        ln = p[off_seg + 4 * i]
+        end = start + ln
+        if penetration <= end:
+            return sign * min(penetration - start, end - penetration)
+        start = end
+        sign = -sign
+    return sign * (penetration - start)
 
 
 @_jit
 def _events_full(t, y, p, g):
     """Switching functions at the kinks of the model: cushion entries, end-stop
-    contacts, spool travel limits and the four lap edges.
+    contacts, spool travel limits, the four lap edges and the boundaries of the
+    spears' segments (:func:`_segment_switch`).
     The solver restarts on each crossing so the step never straddles a kink."""
     x, xv = y[L.Y_X], y[L.Y_XV]
     stroke = p[L.P_STROKE]
@@ -498,6 +521,8 @@ def _events_full(t, y, p, g):
     g[7] = -xv - p[L.P_LAP_AT]
     g[8] = -xv - p[L.P_LAP_PB]
     g[9] = xv - p[L.P_LAP_BT]
+    g[10] = _segment_switch(p[L.P_CUSHION_LEN_CAP] - x, p, L.P_N_SEG_CAP, L.P_SEG_CAP)
+    g[11] = _segment_switch(x - (stroke - p[L.P_CUSHION_LEN_ROD]), p, L.P_N_SEG_ROD, L.P_SEG_ROD)
 
 
 @events_function(allocation_free=True)

@@ -622,8 +622,12 @@ def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yrow, gbuf, stats, bd
 
     Works on theta in [0, 1] on the dense output (the Rosenbrock interpolant of K, or with
     ``bdf_order`` > 0 the BDF interpolant of the differences in K); returns theta of the
-    right end of the final bracket, where g_k has crossed (or is zero).  ``yrow``: a one-row
-    scratch array.
+    right end of the final bracket, where g_k has crossed strictly (zero only if it is zero
+    at the end of the step).  A point where g_k is exactly zero counts as not yet across:
+    the solver restarts from the returned state, and there the Jacobian must be that of the
+    side the solution moves into (at a kink such as the spool reaching its stop, a state
+    exactly on the surface picks one branch; industrial-step once restarted with the other
+    and needed five rejected steps).  ``yrow``: a one-row scratch array.
     """
     yint = yrow[0]
     a = 0.0
@@ -652,7 +656,7 @@ def _locate(events, k, t, h, y0, y1, K, p, gl, gr, tol_th, yrow, gbuf, stats, bd
             b = th
             side = 0
             continue
-        if _crossed(gl, gm):
+        if gm != 0.0 and _crossed(gl, gm):
             b = th
             fb = gm
             if side == -1:
@@ -700,9 +704,12 @@ def _first_event(events, n_events, directions, t, h, t_new, y, ynew, K, p, g0, g
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _same_signs(g1, g2, n_events, k, g_ref_k):
+    """True when the state with switching values g1 (the re-integrated one) is on the same
+    side of every surface as the one with g2 (the dense output), and past surface k -- not
+    on it while g2 is past it (see _locate)."""
     for j in range(n_events):
         if j == k:
-            if not _crossed(g_ref_k, g1[j]):
+            if not _crossed(g_ref_k, g1[j]) or (g1[j] == 0.0 and g2[j] != 0.0):
                 return False
         elif (g1[j] > 0.0) != (g2[j] > 0.0) or (g1[j] < 0.0) != (g2[j] < 0.0):
             return False
@@ -852,6 +859,7 @@ def integrate(
     k_ctrl = error_order + 1.0
     beta1 = 0.7 / k_ctrl
     beta2 = 0.4 / k_ctrl
+    err_t = _SAFE**k_ctrl  # the PI controller's target error (see below)
     dt_scale = abs(t1 - t0)
 
     ie, ks = _start(t_eval, tstops, t0, y, out)
@@ -1095,11 +1103,16 @@ def integrate(
             erracc = max(1e-2, err)
             n_acc_seg += 1
         else:
-            # PI step-size controller (Gustafsson / Soederlind; Hairer & Wanner II, IV.8)
+            # PI step-size controller (Gustafsson 1991; Hairer & Wanner II, IV.8, eq. 8.20) on
+            # the error relative to the elementary controller's target err_t = SAFE^k (the
+            # err at which h * SAFE * err^(-1/k) keeps h): in steady state err -> err_t.
+            # Written as h * SAFE * err^(-beta1) * errold^beta2 the fixed point would be
+            # SAFE^(1/(beta1 - beta2)) = SAFE^(k/0.3) = 0.17 at k = 5, a third of err_t:
+            # ~15 % more steps than the tolerance asks for (docs/solver.md).
             if err == 0.0:
                 fac = _FACMAX
             else:
-                fac = _SAFE * err ** (-beta1) * errold**beta2
+                fac = (err_t / err) ** beta1 * (errold / err_t) ** beta2
             fac = min(1.0 if reject_prev else _FACMAX, max(_FACMIN, fac))
             h = hs * fac
         errold = max(err, 1e-4)

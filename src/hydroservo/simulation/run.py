@@ -302,7 +302,8 @@ def solve_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray,
     res = solve(M.rhs, M.jac, 0.0, t_end, y0_active, p, t_eval=t_eval, rtol=rtol, atol=atol,
                 tstops=tstops, events=M.events if events else None, n_events=M.N_EVENTS if events else 0,
                 handler=continue_at_event, max_steps=max_steps, state_names=names, autonomous=autonomous,
-                dfdt=None if autonomous else M.dfdt, method=method)
+                dfdt=None if autonomous else M.dfdt, method=method,
+                copy_p=False)  # p is this call's own copy (solver_inputs); the handler leaves it alone
     return res, time.perf_counter() - t0, active, p, tstops
 
 

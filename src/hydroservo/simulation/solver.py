@@ -35,6 +35,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
+import numba as nb
 import numpy as np
 
 from ..errors import CalculationError, InputError
@@ -206,6 +207,53 @@ class SolveResult:
         if not self.success:
             raise CalculationError(self.message)
         return self
+
+
+@nb.njit(nb.int64(nb.float64, nb.float64, *[nb.float64[::1]] * 5), cache=True, _nrt=False, error_model="numpy")
+def _first_invalid(t0, t1, y0, te, rt, at, ts):
+    """0 if the arrays are valid, else the number of the first failed check (_raise_invalid).
+
+    Compiled: ten numpy reductions and temporaries on a 10 001-sample ``t_eval`` took ~15 us
+    of a 0.45 ms solve.  Every comparison is written so that a NaN fails it."""
+    for v in y0:
+        if not math.isfinite(v):
+            return 1
+    if te.size:
+        if not (te[0] >= t0 and te[-1] <= t1):
+            return 2
+        for i in range(1, te.size):
+            if not te[i] >= te[i - 1]:
+                return 2
+    for r in rt:
+        if not (0.0 <= r <= 1.0):
+            return 3
+    for r in rt:
+        if 0.0 < r < 1e-14:
+            return 4
+    for a in at:
+        if not a > 0.0:
+            return 5
+    for i in range(ts.size):
+        if not math.isfinite(ts[i]) or (i > 0 and not ts[i] > ts[i - 1]):
+            return 6
+    return 0
+
+
+_FIRST_INVALID = DirectCall(_first_invalid)
+
+
+def _raise_invalid(code: int, t0, t1, y0, te, rtol, atol, tstops) -> None:
+    if code == 1:
+        raise InputError("y0", y0, "must be finite")
+    if code == 2:
+        raise InputError("t_eval", f"[{te[0]:g} .. {te[-1]:g}] ({te.size} values)", f"must be increasing within [{t0}, {t1}]")
+    if code == 3:
+        raise InputError("rtol", rtol, "must be within [0, 1]")
+    if code == 4:
+        raise InputError("rtol", rtol, "must be at least 1e-14 (double precision limit)")
+    if code == 5:
+        raise InputError("atol", atol, "must be positive")
+    raise InputError("tstops", tstops, "must be finite and strictly increasing")
 
 
 def _as_vector(name: str, value, n: int) -> np.ndarray:
@@ -412,8 +460,6 @@ def solve(
     n = y0a.size
     if n == 0:
         raise InputError("y0", y0, "must have at least one state")
-    if not np.isfinite(y0a).all():
-        raise InputError("y0", y0, "must be finite")
     if copy_p:
         pa = np.ascontiguousarray(np.asarray(p, dtype=np.float64).ravel().copy())
         if pa.size == 0:
@@ -429,18 +475,9 @@ def solve(
         te = np.array([t0, t1])
     else:
         te = np.ascontiguousarray(np.asarray(t_eval, dtype=np.float64).ravel())
-        # one pass: a NaN fails ">=" wherever it is, an infinity the end points
-        if te.size and not (te[0] >= t0 and te[-1] <= t1 and (te[1:] >= te[:-1]).all()):
-            raise InputError("t_eval", f"[{te[0]:g} .. {te[-1]:g}] ({te.size} values)", f"must be increasing within [{t0}, {t1}]")
 
     rt = _as_vector("rtol", rtol, n)
     at = _as_vector("atol", atol, n)
-    if rt.min() < 0 or rt.max() > 1:
-        raise InputError("rtol", rtol, "must be within [0, 1]")
-    if rt[rt > 0].min(initial=1.0) < 1e-14:
-        raise InputError("rtol", rtol, "must be at least 1e-14 (double precision limit)")
-    if at.min() <= 0:
-        raise InputError("atol", atol, "must be positive")
 
     h_max = float(h_max)
     if not h_max > 0:
@@ -453,8 +490,9 @@ def solve(
         ts = np.zeros(0)
     else:
         ts = np.ascontiguousarray(np.asarray(tstops, dtype=np.float64).ravel())
-        if ts.size and (np.any(np.diff(ts) <= 0) or not np.all(np.isfinite(ts))):
-            raise InputError("tstops", tstops, "must be finite and strictly increasing")
+    bad = _FIRST_INVALID(t0, t1, y0a, te, rt, at, ts)  # the array checks, compiled (one pass each)
+    if bad:
+        _raise_invalid(bad, t0, t1, y0, te, rtol, atol, tstops)
 
     n_events = int(n_events)
     if events is None:

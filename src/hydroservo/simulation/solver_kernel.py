@@ -52,6 +52,8 @@ _SQRT_EPS = 1.4901161193847656e-08
 _SAFE = 0.9
 _FACMIN = 0.2
 _FACMAX = 6.0
+#: the first step after a state event is at most this multiple of the step that found it
+_EVENT_RESTART_GROWTH = 3.0
 
 _FM = {"contract", "nsz", "arcp"}  # no nnan/ninf: the NaN checks must survive
 _FM_DOT = {"contract", "nsz", "arcp", "reassoc"}  # dot products may be reordered (vectorised)
@@ -880,6 +882,7 @@ def integrate(
     inv_k = 1.0 / k_ctrl
     t_seg_start = t0
     n_attempts = 0
+    h_event = 0.0  # size of the step that ended at a state event (0: the last restart was not one)
 
     while t < t1:
         is_stop = ks < n_stops and tstops[ks] < t1
@@ -891,6 +894,11 @@ def integrate(
         if restart:
             h, bad = _restart(rhs, events, n_events, t, y, p, f0, g0, stats, first_segment, h_init, h_max, rtol,
                               atol, order, t_seg_end - t, ytmp, ftmp)
+            if h_event > 0.0:
+                # after a state event, no more than _EVENT_RESTART_GROWTH x the step that found it:
+                # Hairer's estimate, made for a start from rest, guessed 4-16x too long there
+                h = min(h, _EVENT_RESTART_GROWTH * h_event)
+                h_event = 0.0
             if bad >= 0:
                 status = NON_FINITE
                 fail_comp = bad
@@ -1061,6 +1069,7 @@ def integrate(
             n_ev += 1
             stats[ST_EVENTS] += 1
             action = handler(t, y, p, ev_k, ev_dirn)
+            h_event = hs
             if action != 0:
                 status = STOPPED
                 break

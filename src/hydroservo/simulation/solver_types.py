@@ -189,13 +189,13 @@ def addresses(fn, signature) -> np.ndarray:
     - an object of numba's wrapper-address protocol: ``__wrapper_address__()``, no jit address
       (its ``signature()``, if it has one, must be ``signature``).
 
-    Looked up once per function object (the array is cached with a reference to ``fn``, so
-    the compiled code it points to stays alive).
+    Looked up once per function object and signature object (the array is cached with
+    references to both, so the compiled code it points to stays alive).
     """
-    key = (id(fn), signature)
+    key = (id(fn), id(signature))  # hashing a numba Signature walks its types: ~3 us
     hit = _ADDRESSES.get(key)
-    if hit is not None and hit[0] is fn:
-        return hit[1]
+    if hit is not None and hit[0] is fn and hit[1] is signature:
+        return hit[2]
     if isinstance(fn, Dispatcher):
         pair = (_get_wrapper_address(fn, signature), _get_jit_address(fn, signature))
     elif isinstance(fn, CFunc):
@@ -212,7 +212,7 @@ def addresses(fn, signature) -> np.ndarray:
     if pair[0] <= 0:
         raise TypeError(f"{fn!r} has no compiled address for {signature}")
     arr = np.array(pair, dtype=np.int64)
-    _ADDRESSES[key] = (fn, arr)
+    _ADDRESSES[key] = (fn, signature, arr)
     return arr
 
 

@@ -782,3 +782,24 @@ def test_gauss_jordan_inverse_every_size():
             s = a.copy()
             s[:, 1] = 0.0  # exactly singular: a zero pivot column
             assert not gj_invert(s, np.empty(n, np.int64), np.empty(n))
+
+
+def test_scipy_reference_reports_where_it_failed():
+    """y' = y^2, y(0) = 1 blows up at t = 1 (y = 1 / (1 - t)): the reference path through
+    solve_ivp's t_eval still says where the solver stopped, not the last output time, and
+    keeps the outputs before it."""
+    import numba as nb
+
+    from hydroservo.simulation.solver_reference import solve_scipy
+
+    @nb.njit
+    def blow_up(t, y, p, d):
+        d[0] = y[0] * y[0]
+
+    r = solve_scipy(blow_up, 0.0, 2.0, [1.0], np.zeros(1), t_eval=np.linspace(0.0, 2.0, 5), method="RK45",
+                    rtol=1e-6, atol=1e-9)
+    assert not r.success
+    t_stop = float(r.message.rsplit("t = ", 1)[1].rstrip(")"))
+    assert 1.0 <= t_stop < 1.0 + 1e-4
+    assert r.y[1, 0] == pytest.approx(2.0, rel=1e-5)  # y(0.5) = 1 / (1 - 0.5)
+    assert np.isnan(r.y[3:, 0]).all()

@@ -51,8 +51,9 @@ def scipy_functions(rhs, jac, p, n):
 
 
 def _counting(method, counter: list):
-    """scipy's solver class ``method`` that counts its steps in ``counter[0]`` (with ``t_eval``
-    solve_ivp returns only the output times, not the steps)."""
+    """scipy's solver class ``method`` that counts its steps in ``counter[0]`` and keeps the
+    time it reached in ``counter[1]`` (with ``t_eval`` solve_ivp returns only the output
+    times, not the steps, nor where a failed run stopped)."""
     import scipy.integrate
 
     base = getattr(scipy.integrate, method) if isinstance(method, str) else method  # "LSODA" -> scipy.integrate.LSODA
@@ -60,7 +61,9 @@ def _counting(method, counter: list):
     class Counting(base):
         def _step_impl(self):
             counter[0] += 1
-            return super()._step_impl()
+            out = super()._step_impl()
+            counter[1] = self.t
+            return out
 
     Counting.__name__ = f"Counting{base.__name__}"
     return Counting
@@ -104,7 +107,7 @@ def solve_scipy(
     kw = {} if J is None else {"jac": J}
     if math.isfinite(h_max):
         kw["max_step"] = h_max
-    counter = [0]
+    counter = [0, float(t0)]
     solver_class = _counting(method, counter)
     start = time.perf_counter()
     for i in range(len(bounds) - 1):
@@ -132,7 +135,7 @@ def solve_scipy(
             ys[inner[:k]] = sol.y[:, :k].T
         if not sol.success:
             ok = False
-            msg = f"{sol.message} (t = {sol.t[-1] if sol.t.size else a:.10g})"
+            msg = f"{sol.message} (t = {counter[1]:.10g})"  # where the solver stopped
             break
         y = sol.y[:, -1].copy()
         ys[idx[te[idx] > b_int]] = y

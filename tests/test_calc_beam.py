@@ -39,10 +39,24 @@ def test_uniform_beam_split_into_segments_is_the_same_beam():
 
 
 def test_soft_joint_spring_tends_to_hinge_and_stiff_to_rigid():
+    """A rotational spring k at mid-span of a pinned beam.  First-order (Rayleigh)
+    perturbation of the first mode w = sin(pi x / L): the spring adds the energy
+    M^2 / (2 k) with M = EI w''(L/2) = EI pi^2 / L^2, against the beam's
+    EI/2 int w''^2 dx = EI pi^4 / (4 L^3), so d(omega^2)/omega^2 = -2 EI / (k L) and
+    the frequency deficit tends to EI / (k L): first order in the joint flexibility.
+    The next term is O((EI / (k L))^2).  Asserted over k L / EI = 1e2 .. 1e3, where
+    rounding (~1e-7 of the frequency at 1e4 here, growing with k) is far below the deficit
+    (a penalty-like 1e6 EI / L makes the eigenproblem ill-conditioned: its last
+    digits then depend on the BLAS kernel)."""
     rigid, _ = bm.stepped_beam_modes([L / 2, L / 2], [EI, EI], [M, M], count=2)
-    stiff, _ = bm.stepped_beam_modes([L / 2, L / 2], [EI, EI], [M, M], count=2, joint_stiffness=[1e6 * EI / L])
+    for k_hat in (1e2, 3e2, 1e3):
+        stiff, _ = bm.stepped_beam_modes([L / 2, L / 2], [EI, EI], [M, M], count=2,
+                                         joint_stiffness=[k_hat * EI / L])
+        deficit = 1.0 - stiff[0, 0] / rigid[0, 0]
+        assert deficit > 0.0  # a joint spring only adds flexibility
+        assert deficit * k_hat == pytest.approx(1.0, rel=3.0 / k_hat)  # asymptote EI / (k L)
+        assert stiff[0, 1] == pytest.approx(rigid[0, 1], rel=1e-6)  # antisymmetric mode: no moment at mid-span
     soft, _ = bm.stepped_beam_modes([L / 2, L / 2], [EI, EI], [M, M], count=2, joint_stiffness=[1e-6 * EI / L])
-    assert stiff[0, 0] == pytest.approx(rigid[0, 0], rel=1e-5)
     # a mid-span hinge: the symmetric mode becomes a mechanism, the antisymmetric one (2nd) is unchanged
     assert soft[0, 0] < 0.01 * rigid[0, 0]
     assert soft[0, 1] == pytest.approx(rigid[0, 1], rel=1e-4)

@@ -143,9 +143,10 @@ def test_runaway_extends_into_the_stop(p500):
     # the five holding legs keep their lengths within a few mm once it has settled
     others = [i for i in range(6) if i != k]
     assert np.max(np.abs(x[-1, others] - x[0, others])) < 5e-3
-    # the cushion pressure is clipped by the 2,000 psi relief valve at the jack end
+    # the relief valves vent the jack's ports (seed 000 §1.3): the oil the spear traps is not
+    # limited by their 2,000 psi setting but by the spear, far above it in a full-flow runaway
     relief = p500.actuators[0].supply.relief_pressure
-    assert relief < m["peak_cushion_pressure"] < 1.2 * relief
+    assert m["peak_cushion_pressure"] > 2.0 * relief
     assert m["peak_fault_leg_velocity"] > 1.0                            # full valve flow, > 40 in/s
     _check_structural_metrics(r)
     assert m["structural_pass"] == 0.0                                   # the stop impact breaks the limits

@@ -139,16 +139,20 @@ def test_design_strings_escaped(report):
 
 def test_failing_requirement_at_the_top(report):
     html = report["html"]
-    # the Series 500 tie-rod Soderberg factor is 3.84 against the 4:1 requirement (seed 000 §2.1, §2.2.1)
+    # the Series 500 tie-rod Soderberg factor is 3.84 against the 4:1 requirement (seed 000 §2.1, §2.2.1),
+    # and the simulated cushion runaways (§4.0) overload the rod (cap end) and the body (rod end)
     banner = html.index('id="requirements-failed"')
     assert banner < html.index('id="design"') and banner < html.index('id="warnings"')
     block = html[banner:html.index("</div>", banner)]
     n_req = len(report["json"]["analysis"]["requirements"])
-    assert "tie-rod fatigue (Soderberg) safety factor" in block and f"1 of {n_req} requirements NOT met" in block
+    assert "tie-rod fatigue (Soderberg) safety factor" in block and f"3 of {n_req} requirements NOT met" in block
+    assert "runaway into the cap-end cushion" in block
     table = html[html.index("Requirements (failures first)"):]
     first_row = table[table.index("<tbody>"):table.index("</tr>", table.index("<tbody>"))]
     assert "FAIL" in first_row and "soderberg" in first_row
-    assert report["json"]["failed_requirements"] == ["min_safety_factor:tie_rods.safety_factor_soderberg"]
+    assert report["json"]["failed_requirements"] == ["min_safety_factor:tie_rods.safety_factor_soderberg",
+                                                     "cushion_runaway:cap:rod_load",
+                                                     "cushion_runaway:rod:chamber_pressure"]
 
 
 def test_passing_design_shows_no_failure(tmp_path):

@@ -73,8 +73,12 @@ def calc(
     """Run every closed-form design calculation on DESIGN and print the analysis."""
     from hydroservo.analysis import analyse
     from hydroservo.design import load_design
+    from hydroservo.simulation.requirements import add_cushion_requirements
 
-    result = analyse(load_design(design))
+    d = load_design(design)
+    result = analyse(d)
+    with err.status("simulating the cushion runaways ...", spinner="dots"):
+        add_cushion_requirements(d, result)
     if as_json:
         _print_json(result.to_json())
         if check and result.failed_requirements():
@@ -222,13 +226,15 @@ def simulate(
         with writing("--plot", plot):
             plot_result(r, str(plot))
     if as_json:
-        _print_json({"scenario": scenario, "metrics": r.metrics, "output": written})
+        _print_json({"scenario": scenario, "metrics": r.metrics, "warnings": r.warnings, "output": written})
         return
     from hydroservo.simulation.run import METRIC_UNITS
 
     _print_metrics(f"{d.title}: scenario {scenario}", r.metrics, METRIC_UNITS)
     for note in r.notes:
         out.print(f"[dim]note: {escape(note)}[/]")
+    for w in r.warnings:
+        err.print(f"[yellow]warning:[/] {escape(w)}", highlight=False)
     if written:
         out.print(f"time histories: {written}")
     if plot is not None:

@@ -22,6 +22,7 @@ Length = q("m")
 LengthNN = q("m", nonnegative=True)
 SignedLength = q("m", positive=False)
 Area = q("m**2")
+AreaNN = q("m**2", nonnegative=True)
 Volume = q("m**3", nonnegative=True)
 Pressure = q("Pa")
 PressureNN = q("Pa", nonnegative=True)
@@ -219,6 +220,20 @@ class Cushion(Section):
     segments: list[SpearSegment] | None = Field(None, description="piecewise spear profile, in order of entry")
     orifice_table_travel: q_list("m") | None = Field(None, description="penetration points of an orifice-area table")
     orifice_table_area: q_list("m**2") | None = Field(None, description="orifice area at each penetration point")
+    spear_travel: Length | None = Field(None, description="spear penetration at the hard stop (default: length); where it exceeds the segments' total, the stretch past their end (point D) is the stop region: the grooves are closed and only the metering orifice passes the trapped oil (seed 000 §4)")
+    metering_velocity: Velocity | None = Field(None, description="velocity the adjustable metering orifice is preset to (seed 000 §4: 0.5 in/s into the stop region) under metering_pressure_drop; the orifice is in parallel with the spear")
+    metering_pressure_drop: Pressure | None = Field(None, description="drop at which metering_velocity is set (default: the drop at which the trapped oil holds the moving weight, the piston's other faces at return pressure: the dead-weight descent)")
+    metering_orifice_area: AreaNN | None = Field(None, description="metering orifice area, instead of metering_velocity")
+
+    @model_validator(mode="after")
+    def _metering(self):
+        if self.metering_velocity is not None and self.metering_orifice_area is not None:
+            raise CrossFieldError([("metering_orifice_area", self.metering_orifice_area,
+                                    "cannot be given together with metering_velocity; give one")])
+        if self.metering_pressure_drop is not None and self.metering_velocity is None:
+            raise CrossFieldError([("metering_pressure_drop", self.metering_pressure_drop,
+                                    "needs metering_velocity (the velocity it sets)")])
+        return self
 
     @model_validator(mode="after")
     def _profile(self):

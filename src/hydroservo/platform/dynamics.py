@@ -135,8 +135,8 @@ class PlatformModel:
             ch.set("n_force_table", 0)
             ch.set("force_ref", float(f_static[i]))
             # contact and bristle damping scaled with the mass the leg actually moves
-            ks = ch.get("stop_stiffness")
-            ch.set("stop_damping", 2.0 * 0.3 * math.sqrt(ks * leg_mass))
+            for end in ("", "_rod"):
+                ch.set(f"stop_damping{end}", 2.0 * 0.3 * math.sqrt(ch.get(f"stop_stiffness{end}") * leg_mass))
             s0 = ch.get("lugre_sigma0")
             ch.set("lugre_sigma1", 2.0 * 0.7 * math.sqrt(s0 * leg_mass) * 0.1)
             ch.set("cmd_type", CL.CMD_EXTERNAL)

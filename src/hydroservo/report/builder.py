@@ -126,7 +126,11 @@ def build_report(design, outdir: str | Path, units: str = "both", *, design_path
 
     t0 = time.perf_counter()
     a = analyse(design)
+    from hydroservo.simulation.requirements import add_cushion_requirements
+
+    runaways = add_cushion_requirements(design, a)  # seed 000 §4.0, judged by simulation
     ctx = S.Context(design, a, derive(design), units, Path(design_path) if design_path else None)
+    ctx.results.setdefault("simulation", {})["cushion_runaway"] = runaways
     done("analysis", t0)
     built: dict[str, S.Section] = {}
     for step, _ in STEPS:

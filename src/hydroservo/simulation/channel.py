@@ -38,7 +38,8 @@ DEFAULTS = {
                         "spool's natural frequency (rad/s): its lag is a tenth of the spool's"),
     "friction_velocity_eps": (1e-4, "m/s: tanh smoothing of the Coulomb term"),
     "lugre_presliding": (1e-5, "m: LuGre pre-sliding displacement at the Coulomb force (sigma0 = Fc / this)"),
-    "stop_stiffness": (1e9, "N/m: hard end-stop contact stiffness"),
+    "stop_stiffness": (1e9, "N/m: hard end-stop contact stiffness when the design lacks the rod or body length "
+                       "(a steel bar of 2,000 mm^2 over 0.4 m)"),
     "stop_damping_ratio": (0.3, "damping ratio of the end-stop contact with the moving mass"),
     "relief_overpressure": (0.1, "relief valves pass rated flow at 10 % over their setting"),
     "anticav_crack": (0.2e5, "Pa: anti-cavitation check valve cracking pressure"),
@@ -56,11 +57,23 @@ def _d(name: str) -> float:
 
 
 def _segments_of(cu: Cushion | None, length: float) -> np.ndarray:
-    """Cushion orifice profile as (length, a0, a1, a2) rows in local coordinates."""
+    """Cushion orifice profile as (length, a0, a1, a2) rows in local coordinates.
+
+    With ``spear_travel`` beyond the segments' total, one more row covers the stop region
+    past point D (seed 000 §4): the grooves run out, their area falling linearly from its value
+    at D to zero at the stop (assumed: a straight run-out; the theoretical profile of eq. 4.18
+    falls the same way, from 0.018 in^2 to zero, over the Series 500's stop region), so that at
+    the stop only the metering orifice passes oil."""
     if cu is None:
         return np.zeros((0, 4))
     if cu.segments:
         rows = [(s.length, s.area, s.slope, s.curvature) for s in cu.segments]
+        profile = sum(r[0] for r in rows)
+        if cu.spear_travel is not None and cu.spear_travel > profile * (1.0 + 1e-9):
+            ln, a0, a1, a2 = rows[-1]
+            at_d = max(a0 + a1 * ln + a2 * ln * ln, 0.0)
+            stop = cu.spear_travel - profile
+            rows.append((stop, at_d, -at_d / stop, 0.0))
     elif cu.orifice_table_travel is not None:
         xs, ys = cu.orifice_table_travel, cu.orifice_table_area
         rows = []
@@ -77,6 +90,80 @@ def _segments_of(cu: Cushion | None, length: float) -> np.ndarray:
     if len(rows) > L.MAX_SEGMENTS:
         raise InputError("cushions profile", f"{len(rows)} segments", f"has more than the {L.MAX_SEGMENTS} segments the simulator holds")
     return np.asarray(rows, dtype=float)
+
+
+def _stop_stiffness(design: Design, notes: list[str]) -> tuple[float, float]:
+    """Contact stiffness of the cap-end and rod-end hard stops from the structure that carries
+    an impact, each part an axial bar k = A E / L (:func:`hydroservo.calcs.structure.axial_stiffness`,
+    seed 000 §2.2.1):
+
+    * cap end (retracted): the piston lands on the cap head at the cap pin; the load reaches it
+      through the rod between piston and rod-end pin, of length rod_length - stroke;
+    * rod end (extended): the piston lands on the rod head; the load reaches it through the
+      whole rod (rod_length) and leaves through the tube (body_length) to the cap pin: in series.
+
+    Assumed: heads, pins and bearings rigid beside the bars (the stiffer, so the stop force is
+    not understated), the rod's free length floored at a tenth of its column length.  Without
+    the rod or body length, the DEFAULTS stop stiffness at both ends."""
+    from hydroservo.calcs.structure import axial_stiffness, tube_area
+
+    c, mats = design.cylinder, design.materials
+    if c.rod_length is None or c.body_length is None:
+        notes.append(f"end stops: contact stiffness {_d('stop_stiffness'):.3g} N/m ({DEFAULTS['stop_stiffness'][1]}; "
+                     f"cylinder.rod_length and body_length give the structure's own)")
+        return _d("stop_stiffness"), _d("stop_stiffness")
+    a_rod = tube_area(c.rod_diameter, c.rod_inside_diameter)
+    k_cap = axial_stiffness(a_rod, mats.rod.modulus, max(c.rod_length - c.stroke, 0.1 * c.rod_length))
+    k_rod = axial_stiffness(a_rod, mats.rod.modulus, c.rod_length)
+    k_tube = axial_stiffness(tube_area(c.outside_diameter, c.bore), mats.body.modulus, c.body_length)
+    return k_cap, 1.0 / (1.0 / k_rod + 1.0 / k_tube)
+
+
+def _metering_coefficient(cu: Cushion | None, design: Design, return_pressure: float, rho: float, end: str,
+                          leak_conductance: float, notes: list[str], areas: tuple[float, float]) -> float:
+    """Cd A sqrt(2/rho) of a cushion's adjustable metering orifice (seed 000 §4: preset for a
+    constant 0.5 in/s once the piston is in the stop region), in parallel with the spear.
+
+    Sized from ``metering_velocity`` by the orifice law at ``metering_pressure_drop``: the
+    trapped oil leaves at v A_e, through the orifice and through the bearing leakage that
+    bypasses the spear (``leak_conductance`` dp: a hydrostatic piston bearing drains each
+    chamber), so Cd A sqrt(2 dp / rho) = v A_e - G_leak dp (seed 000 eqs. 4.14-4.16 with the
+    velocity held: the orifice is adjusted on the jack, leakage included).  The drop is by
+    default that of the moving weight resting on the trapped oil, the piston's other faces at
+    return pressure.  Where
+    the leakage alone passes more than v A_e the orifice is shut and a note says so.  ``areas``:
+    the cap area and the rod-end annulus."""
+    if cu is None:
+        return 0.0
+    cd = cu.discharge_coefficient
+    if cu.metering_orifice_area is not None:
+        return cd * cu.metering_orifice_area * math.sqrt(2.0 / rho)
+    if cu.metering_velocity is None:
+        return 0.0
+    from hydroservo.units import format_quantity
+
+    dp = cu.metering_pressure_drop
+    if dp is None:
+        ld = design.load
+        weight = cu.moving_weight if cu.moving_weight is not None else (
+            ld.weight if ld.weight is not None else ld.mass * 9.80665)
+        # the trapped oil holds the weight with the piston's other faces at return pressure:
+        # cap end p1 A_e + p_r (A1 - A_e) = W + p_r A2, rod end p2 A_e + p_r (A2 - A_e) = W + p_r A1
+        rod_section = areas[0] - areas[1]
+        dp = (weight + (rod_section if end == "rod" else -rod_section) * return_pressure) / cu.effective_area
+        if not dp > 0.0:
+            raise InputError(f"cushions.{end}.metering_pressure_drop", None,
+                             f"is needed: the moving weight on the effective area "
+                             f"({format_quantity(weight / cu.effective_area, 'Pa')}) does not exceed the return "
+                             f"pressure, so it sets no metering drop")
+    q_meter = cu.metering_velocity * cu.effective_area - leak_conductance * dp
+    if q_meter <= 0.0:
+        v_leak = leak_conductance * dp / cu.effective_area
+        notes.append(f"{end}-end cushion: the bearing leakage past the spear alone lowers the load at "
+                     f"{format_quantity(v_leak, 'm/s')}, above metering_velocity "
+                     f"{format_quantity(cu.metering_velocity, 'm/s')}: the metering orifice is shut")
+        return 0.0
+    return q_meter / math.sqrt(dp)
 
 
 @dataclass
@@ -108,7 +195,7 @@ class Channel:
         floor = _d("node_volume_floor")
         for end, area, cu, clen in (("cap", x.cap_area, design.cushions.cap, c.cushion_length_cap),
                                     ("rod", x.rod_end_area, design.cushions.rod, c.cushion_length_rod)):
-            length = cu.length if cu is not None else clen
+            length = (cu.spear_travel or cu.length) if cu is not None else clen
             seg = _segments_of(cu, length)
             trapped = min(cu.effective_area, area) if (cu is not None and len(seg)) else area
             put(f"area_{end}_cushion", trapped)
@@ -182,12 +269,15 @@ class Channel:
         sigma0 = max(ld.coulomb_friction, 1.0) / _d("lugre_presliding")
         put("lugre_sigma0", sigma0)
         put("lugre_sigma1", 2.0 * 0.7 * math.sqrt(sigma0 * mass) * 0.1)
-        ks = _d("stop_stiffness")
-        put("stop_stiffness", ks)
-        put("stop_damping", 2.0 * _d("stop_damping_ratio") * math.sqrt(ks * mass))
+        for end, ks in zip(("", "_rod"), _stop_stiffness(design, notes)):
+            put(f"stop_stiffness{end}", ks)
+            put(f"stop_damping{end}", 2.0 * _d("stop_damping_ratio") * math.sqrt(ks * mass))
         put("leak_int", leak_int)
         put("leak_ext_cap", leak_cap)
         put("leak_ext_rod", leak_rod)
+        for end, cu, leak in (("cap", design.cushions.cap, leak_cap + leak_int), ("rod", design.cushions.rod, leak_rod + leak_int)):
+            put(f"meter_coef_{end}", _metering_coefficient(cu, design, pr, rho, end, leak, notes,
+                                                           (x.cap_area, x.rod_end_area)))
 
         # relief and anti-cavitation valves, smoothing band
         if sup.relief_pressure is not None:

@@ -225,11 +225,13 @@ def demand(cmd0, cmd1, cmd2, x, p1l, p2l, p):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def cushion_coefficient(penetration, p, off_n, off_seg):
+def cushion_coefficient(penetration, p, off_n, off_seg, off_meter):
     """Orifice coefficient (Cd A sqrt(2/rho)) of the chamber-to-port passage of one end.
 
     Outside the cushion (penetration <= 0) the full port passage; inside, the
-    spear's orifice area from the design-file profile, never more than the port.
+    spear's orifice area from the design-file profile plus the adjustable metering
+    orifice in parallel (seed 000 §4; alone in the stop region past point D, where the
+    profile's closed row holds the grooves shut), never more than the port.
     """
     port = p[L.P_PORT_COEF]
     n = int(p[off_n])
@@ -237,7 +239,7 @@ def cushion_coefficient(penetration, p, off_n, off_seg):
         return port
     seg = p[off_seg:off_seg + 4 * n]
     area = spear_area(penetration, seg[0::4], seg[1::4], seg[2::4], seg[3::4])
-    c = p[L.P_CUSHION_CD_COEF] * area
+    c = p[L.P_CUSHION_CD_COEF] * area + p[off_meter]
     return c if c < port else port
 
 
@@ -325,8 +327,8 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     # --- cushions: chamber <-> port passage --------------------------------------
     pen1 = p[L.P_CUSHION_LEN_CAP] - x
     pen2 = x - (stroke - p[L.P_CUSHION_LEN_ROD])
-    c1 = cushion_coefficient(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP)
-    c2 = cushion_coefficient(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD)
+    c1 = cushion_coefficient(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP, L.P_METER_COEF_CAP)
+    c2 = cushion_coefficient(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD, L.P_METER_COEF_ROD)
     chk = p[L.P_CHECK_COEF]
     # flow from port node into the chamber: the check valve opens for inflow
     dpp = p[L.P_DP_TRANSITION_PORT]
@@ -339,9 +341,11 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     q_int = p[L.P_LEAK_INT] * (p1 - p2)
     q_e1 = p[L.P_LEAK_EXT_CAP] * (p1 - pr)
     q_e2 = p[L.P_LEAK_EXT_ROD] * (p2 - pr)
+    # The relief valves sit at the jack's ports (seed 000 §1.3, the manifold): they vent the
+    # port nodes; the oil a cushion spear traps reaches them only through the spear.
     prel, crel = p[L.P_RELIEF_PRESSURE], p[L.P_RELIEF_COEF]
-    q_rel1 = crel * softplus(p1 - prel, band) if crel > 0.0 else 0.0
-    q_rel2 = crel * softplus(p2 - prel, band) if crel > 0.0 else 0.0
+    q_rel1 = crel * softplus(p1l - prel, band) if crel > 0.0 else 0.0
+    q_rel2 = crel * softplus(p2l - prel, band) if crel > 0.0 else 0.0
     crack, cac = p[L.P_ANTICAV_CRACK], p[L.P_ANTICAV_COEF]
     q_ac1 = cac * softplus(pr - crack - p1l, band) if cac > 0.0 else 0.0
     q_ac2 = cac * softplus(pr - crack - p2l, band) if cac > 0.0 else 0.0
@@ -360,10 +364,10 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     b1l = bulk_modulus_at(p1l + patm, beta0, xa, patm, npoly)
     b2l = bulk_modulus_at(p2l + patm, beta0, xa, patm, npoly)
 
-    dp1 = b1 / v1 * (q_c1 - a1c * vin - q_int - q_e1 - q_rel1)
-    dp2 = b2 / v2 * (q_c2 + a2c * vin + q_int - q_e2 - q_rel2)
-    dp1l = b1l / v1l * (q_valve_a + q_ac1 - q_c1 - (a1 - a1c) * vin)
-    dp2l = b2l / v2l * (q_valve_b + q_ac2 - q_c2 + (a2 - a2c) * vin)
+    dp1 = b1 / v1 * (q_c1 - a1c * vin - q_int - q_e1)
+    dp2 = b2 / v2 * (q_c2 + a2c * vin + q_int - q_e2)
+    dp1l = b1l / v1l * (q_valve_a + q_ac1 - q_rel1 - q_c1 - (a1 - a1c) * vin)
+    dp2l = b2l / v2l * (q_valve_b + q_ac2 - q_rel2 - q_c2 + (a2 - a2c) * vin)
 
     # --- forces ---------------------------------------------------------------------
     f_hyd = p1 * a1c + p1l * (a1 - a1c) - p2 * a2c - p2l * (a2 - a2c)
@@ -378,11 +382,10 @@ def evaluate(t, y, p, dydt, aux, want_aux):
         dz = 0.0
         f_fric = (g_v * math.tanh(v / p[L.P_FRICTION_VEL_EPS]) if g_v != 0.0 else 0.0) + bv * v
     f_stop = 0.0
-    ks, cs = p[L.P_STOP_STIFFNESS], p[L.P_STOP_DAMPING]
     if x < 0.0:
-        f_stop = max(-ks * x - cs * v, 0.0)
+        f_stop = max(-p[L.P_STOP_STIFFNESS] * x - p[L.P_STOP_DAMPING] * v, 0.0)
     elif x > stroke:
-        f_stop = min(-ks * (x - stroke) - cs * v, 0.0)
+        f_stop = min(-p[L.P_STOP_STIFFNESS_ROD] * (x - stroke) - p[L.P_STOP_DAMPING_ROD] * v, 0.0)
     mass = p[L.P_MASS]
     f_load = (-mass * p[L.P_GRAVITY_AXIAL] - p[L.P_SPRING_RATE] * (x - p[L.P_SPRING_X0])
               - p[L.P_DAMPING] * v + p[L.P_FORCE_CONST]
@@ -410,7 +413,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     # nodes (cushion passage, piston leakage) adds Q (rho_downstream - rho_upstream).
     m_in = (r1l * (q_pa + q_ac1) + r2l * (q_pb + q_ac2 + q_sol)
             + q_c1 * (r1 - r1l) + q_c2 * (r2 - r2l) + q_int * (r2 - r1))
-    m_out = r1l * (q_at + q_meter) + r2l * q_bt + r1 * (q_e1 + q_rel1) + r2 * (q_e2 + q_rel2)
+    m_out = r1l * (q_at + q_meter + q_rel1) + r2l * (q_bt + q_rel2) + r1 * q_e1 + r2 * q_e2
 
     dydt[L.Y_X] = v
     dydt[L.Y_V] = acc
@@ -579,17 +582,18 @@ def _d_bulk(pg, beta0, xa, patm, npoly):
 
 
 @_jit
-def _d_cushion(penetration, p, off_n, off_seg):
+def _d_cushion(penetration, p, off_n, off_seg, off_meter):
     """d(coefficient)/d(penetration) of cushion_coefficient (central difference of the profile)."""
     n = int(p[off_n])
     if penetration <= 0.0 or n == 0:
         return 0.0
-    c = cushion_coefficient(penetration, p, off_n, off_seg)
+    c = cushion_coefficient(penetration, p, off_n, off_seg, off_meter)
     if c >= p[L.P_PORT_COEF]:
         return 0.0
     h = 1e-7 * max(p[L.P_CUSHION_LEN_CAP], p[L.P_CUSHION_LEN_ROD], 1e-3)
     lo = penetration - h if penetration - h > 0.0 else penetration
-    return (cushion_coefficient(penetration + h, p, off_n, off_seg) - cushion_coefficient(lo, p, off_n, off_seg)) / (penetration + h - lo)
+    return ((cushion_coefficient(penetration + h, p, off_n, off_seg, off_meter)
+             - cushion_coefficient(lo, p, off_n, off_seg, off_meter)) / (penetration + h - lo))
 
 
 @_jit
@@ -717,8 +721,8 @@ def jacobian(t, y, p, J):
     # cushion passages
     pen1 = p[L.P_CUSHION_LEN_CAP] - x
     pen2 = x - (stroke - p[L.P_CUSHION_LEN_ROD])
-    c1 = cushion_coefficient(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP)
-    c2 = cushion_coefficient(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD)
+    c1 = cushion_coefficient(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP, L.P_METER_COEF_CAP)
+    c2 = cushion_coefficient(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD, L.P_METER_COEF_ROD)
     chk = p[L.P_CHECK_COEF]
     d1 = p1l - p1
     d2 = p2l - p2
@@ -737,8 +741,8 @@ def jacobian(t, y, p, J):
         sp = softplus(d2, band)
         q_c2 += orifice(chk, sp, dpt)
         qc2_d += _d_orifice_dp(chk, sp, dpt) * _d_softplus(d2, band)
-    qc1_x = -_d_orifice_dc(d1, t1) * _d_cushion(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP)
-    qc2_x = _d_orifice_dc(d2, t2) * _d_cushion(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD)
+    qc1_x = -_d_orifice_dc(d1, t1) * _d_cushion(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP, L.P_METER_COEF_CAP)
+    qc2_x = _d_orifice_dc(d2, t2) * _d_cushion(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD, L.P_METER_COEF_ROD)
 
     # leakage, relief, anti-cavitation
     li, le1, le2 = p[L.P_LEAK_INT], p[L.P_LEAK_EXT_CAP], p[L.P_LEAK_EXT_ROD]
@@ -747,10 +751,10 @@ def jacobian(t, y, p, J):
     q_e2 = le2 * (p2 - pr)
     prel = p[L.P_RELIEF_PRESSURE]
     rc = p[L.P_RELIEF_COEF]
-    q_rel1 = rc * softplus(p1 - prel, band)
-    q_rel2 = rc * softplus(p2 - prel, band)
-    rel1_p = rc * _d_softplus(p1 - prel, band)
-    rel2_p = rc * _d_softplus(p2 - prel, band)
+    q_rel1 = rc * softplus(p1l - prel, band)
+    q_rel2 = rc * softplus(p2l - prel, band)
+    rel1_p = rc * _d_softplus(p1l - prel, band)  # d q_rel1 / d p1l
+    rel2_p = rc * _d_softplus(p2l - prel, band)
     crack = p[L.P_ANTICAV_CRACK]
     acc_c = p[L.P_ANTICAV_COEF]
     q_ac1 = acc_c * softplus(pr - crack - p1l, band)
@@ -775,37 +779,37 @@ def jacobian(t, y, p, J):
     b2l = bulk_modulus_at(p2l + patm, beta0, xa, patm, npoly)
 
     # chamber 1: dp1 = b1/v1 * S1
-    S1 = q_c1 - a1c * vin - q_int - q_e1 - q_rel1
+    S1 = q_c1 - a1c * vin - q_int - q_e1
     f1 = b1 / v1
     J[P1, X] = f1 * qc1_x - b1 * S1 / (v1 * v1) * a1c * dxc
     J[P1, V] = -f1 * a1c * dvin
-    J[P1, P1] = f1 * (-qc1_d - li - le1 - rel1_p) + _d_bulk(p1, beta0, xa, patm, npoly) * S1 / v1
+    J[P1, P1] = f1 * (-qc1_d - li - le1) + _d_bulk(p1, beta0, xa, patm, npoly) * S1 / v1
     J[P1, P2] = f1 * li
     J[P1, P1L] = f1 * qc1_d
     # chamber 2
-    S2 = q_c2 + a2c * vin + q_int - q_e2 - q_rel2
+    S2 = q_c2 + a2c * vin + q_int - q_e2
     f2 = b2 / v2
     J[P2, X] = f2 * qc2_x + b2 * S2 / (v2 * v2) * a2c * dxc
     J[P2, V] = f2 * a2c * dvin
-    J[P2, P2] = f2 * (-qc2_d - li - le2 - rel2_p) + _d_bulk(p2, beta0, xa, patm, npoly) * S2 / v2
+    J[P2, P2] = f2 * (-qc2_d - li - le2) + _d_bulk(p2, beta0, xa, patm, npoly) * S2 / v2
     J[P2, P1] = f2 * li
     J[P2, P2L] = f2 * qc2_d
     # port node 1
-    S1l = (q_pa - q_at - q_meter) + q_ac1 - q_c1 - (a1 - a1c) * vin
+    S1l = (q_pa - q_at - q_meter) + q_ac1 - q_rel1 - q_c1 - (a1 - a1c) * vin
     f1l = b1l / v1l
     J[P1L, X] = -f1l * qc1_x - b1l * S1l / (v1l * v1l) * (a1 - a1c) * dxc
     J[P1L, V] = -f1l * (a1 - a1c) * dvin
     J[P1L, P1] = f1l * qc1_d
-    J[P1L, P1L] = f1l * (qa_p1l + ac1_p - qc1_d) + _d_bulk(p1l, beta0, xa, patm, npoly) * S1l / v1l
+    J[P1L, P1L] = f1l * (qa_p1l + ac1_p - rel1_p - qc1_d) + _d_bulk(p1l, beta0, xa, patm, npoly) * S1l / v1l
     J[P1L, XV] = f1l * qa_xv
     J[P1L, PS] = f1l * qa_ps
     # port node 2
-    S2l = (q_pb - q_bt + q_sol) + q_ac2 - q_c2 + (a2 - a2c) * vin
+    S2l = (q_pb - q_bt + q_sol) + q_ac2 - q_rel2 - q_c2 + (a2 - a2c) * vin
     f2l = b2l / v2l
     J[P2L, X] = -f2l * qc2_x + b2l * S2l / (v2l * v2l) * (a2 - a2c) * dxc
     J[P2L, V] = f2l * (a2 - a2c) * dvin
     J[P2L, P2] = f2l * qc2_d
-    J[P2L, P2L] = f2l * (qb_p2l + ac2_p - qc2_d) + _d_bulk(p2l, beta0, xa, patm, npoly) * S2l / v2l
+    J[P2L, P2L] = f2l * (qb_p2l + ac2_p - rel2_p - qc2_d) + _d_bulk(p2l, beta0, xa, patm, npoly) * S2l / v2l
     J[P2L, XV] = f2l * qb_xv
     J[P2L, PS] = f2l * qb_ps
 
@@ -835,12 +839,13 @@ def jacobian(t, y, p, J):
         eps = p[L.P_FRICTION_VEL_EPS]
         th_v = math.tanh(v / eps) if g_v != 0.0 or dg != 0.0 else 0.0
         ffr_v = dg * th_v + g_v * (1.0 - th_v * th_v) / eps + bv
-    ks, cs = p[L.P_STOP_STIFFNESS], p[L.P_STOP_DAMPING]
     fst_x = fst_v = 0.0
     if x < 0.0:
+        ks, cs = p[L.P_STOP_STIFFNESS], p[L.P_STOP_DAMPING]
         if -ks * x - cs * v > 0.0:
             fst_x, fst_v = -ks, -cs
     elif x > stroke:
+        ks, cs = p[L.P_STOP_STIFFNESS_ROD], p[L.P_STOP_DAMPING_ROD]
         if -ks * (x - stroke) - cs * v < 0.0:
             fst_x, fst_v = -ks, -cs
     J[V, X] = (fst_x - p[L.P_SPRING_RATE]) / mass
@@ -883,11 +888,11 @@ def jacobian(t, y, p, J):
     J[MIN, XV] = r1l * qpa_xv + r2l * qpb_xv
     J[MIN, X] = qc1_x * (r1 - r1l) + qc2_x * (r2 - r2l)
     J[MIN, PS] = r1l * (g_pa if dyn_supply else 0.0) + r2l * ((g_pb + g_sol) if dyn_supply else 0.0)
-    # m_out = r1l q_at + r2l q_bt + r1 (q_e1 + q_rel1) + r2 (q_e2 + q_rel2)
-    J[MOUT, P1L] = r1l / beta0 * (q_at + q_meter) + r1l * (g_at + g_meter)
-    J[MOUT, P2L] = r2l / beta0 * q_bt + r2l * g_bt
-    J[MOUT, P1] = r1 / beta0 * (q_e1 + q_rel1) + r1 * (le1 + rel1_p)
-    J[MOUT, P2] = r2 / beta0 * (q_e2 + q_rel2) + r2 * (le2 + rel2_p)
+    # m_out = r1l (q_at + q_meter + q_rel1) + r2l (q_bt + q_rel2) + r1 q_e1 + r2 q_e2
+    J[MOUT, P1L] = r1l / beta0 * (q_at + q_meter + q_rel1) + r1l * (g_at + g_meter + rel1_p)
+    J[MOUT, P2L] = r2l / beta0 * (q_bt + q_rel2) + r2l * (g_bt + rel2_p)
+    J[MOUT, P1] = r1 / beta0 * q_e1 + r1 * le1
+    J[MOUT, P2] = r2 / beta0 * q_e2 + r2 * le2
     J[MOUT, XV] = r1l * qat_xv + r2l * qbt_xv
 
 

@@ -66,6 +66,7 @@ _PARAMS = (
     ("port_coef", 1),                              # chamber-port passage, orifice coefficient Cd A sqrt(2/rho)
     ("cushion_cd_coef", 1),                        # Cd sqrt(2/rho) of the cushion orifice
     ("check_coef", 1),                             # cushion check valve (free inflow) coefficient
+    ("meter_coef_cap", 1), ("meter_coef_rod", 1),  # cushion metering orifices (parallel to the spears), Cd A sqrt(2/rho)
     ("n_seg_cap", 1), ("seg_cap", 4 * MAX_SEGMENTS),   # (length, a0, a1, a2) per segment
     ("n_seg_rod", 1), ("seg_rod", 4 * MAX_SEGMENTS),
     # fluid
@@ -88,7 +89,8 @@ _PARAMS = (
     ("friction_model", 1),          # 0 smooth Stribeck, 1 LuGre
     ("coulomb", 1), ("stiction", 1), ("stribeck_velocity", 1), ("viscous", 1),
     ("friction_vel_eps", 1), ("lugre_sigma0", 1), ("lugre_sigma1", 1),
-    ("stop_stiffness", 1), ("stop_damping", 1),
+    ("stop_stiffness", 1), ("stop_damping", 1),    # cap-end (retracted) stop contact
+    ("stop_stiffness_rod", 1), ("stop_damping_rod", 1),  # rod-end (extended) stop contact
     # leakage, relief and anti-cavitation valves
     ("leak_int", 1), ("leak_ext_cap", 1), ("leak_ext_rod", 1),
     ("relief_pressure", 1), ("relief_coef", 1),

@@ -46,6 +46,9 @@ METRIC_UNITS = {
     "absorbed_energy": "J", "kinetic_energy": "J", "load_work": "J", "drive_work": "J", "friction_work": "J",
     "stop_work": "J", "energy_balance_error": "", "final_velocity": "m/s", "travel_in_cushion": "m",
     "peak_port_pressure": "Pa", "steps": "", "retraction_velocity": "m/s", "settling_time": "s",
+    "stop_contacts": "", "impact_velocity": "m/s", "peak_rod_compression": "N", "peak_rod_tension": "N",
+    "margin_rod_compression": "", "margin_rod_tension": "", "margin_chamber_pressure": "",
+    "margin_max_rod_load": "",
 }
 
 
@@ -70,6 +73,8 @@ class SimulationResult:
     stats: dict
     metrics: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    #: results outside what the design or the model allows (hard-stop impacts, overloads)
+    warnings: list[str] = field(default_factory=list)
     channel: Channel | None = field(default=None, repr=False)
 
     @property
@@ -124,7 +129,8 @@ def tolerances(ch: Channel, rtol: float) -> np.ndarray:
     """Absolute tolerance per state: rtol times the state's natural scale (stroke, no-load
     velocity, supply pressure, full spool stroke, ...), so that ``rtol`` alone sets the accuracy
     and a state passing through zero is still resolved to rtol of its range."""
-    ps = ch.get("supply_pressure")
+    # the design's supply sets the pressures' scale, also where a scenario switches the supply off
+    ps = max(ch.get("supply_pressure"), ch.design.supply.pressure)
     stroke = ch.get("stroke")
     v_scale = max(ch.get("valve_velocity_gain"), 1e-3)
     oil = ch.get("density") * (ch.get("vol_cap") + ch.get("vol_rod") + ch.get("vol_line_cap") + ch.get("vol_line_rod")

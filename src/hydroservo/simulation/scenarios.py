@@ -21,6 +21,7 @@ from hydroservo import units
 from hydroservo.calcs.registry import Param, Q, T
 from hydroservo.design.schema import Design
 from hydroservo.errors import InputError
+from hydroservo.simulation import end_stops
 from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
 from hydroservo.simulation.run import SimulationResult, common_metrics, equilibrium, run_channel
@@ -56,10 +57,27 @@ class Scenario:
                         tstops=setup.tstops, scenario=self.name, bookkeeping=opts.get("bookkeeping", False),
                         method=opts.get("method", "rodas5p"))
         r.metrics = common_metrics(r, setup.closed_loop) | self.metrics(r, setup, args)
+        _judge_end_stops(r, setup.channel)
         return r
 
     def convert(self, raw: dict[str, Any]) -> dict[str, Any]:
         return convert_params(self.name, self.params, raw)
+
+
+def _judge_end_stops(r: SimulationResult, ch: Channel) -> None:
+    """Hard-stop contacts and the structure's margins into the metrics, and a warning for each
+    contact and each overload (:mod:`hydroservo.simulation.end_stops`)."""
+    contacts = end_stops.stop_contacts(r.column("t"), r.column("x"), r.column("v"), r.column("force_stop"),
+                                       ch.get("stroke"))
+    r.metrics |= end_stops.end_stop_metrics(contacts)
+    f_rod = end_stops.rod_load(ch.get("mass"), r.column("acceleration"), r.column("force_load"))
+    r.metrics["peak_rod_compression"] = float(max(np.max(f_rod), 0.0))
+    r.metrics["peak_rod_tension"] = float(max(-np.min(f_rod), 0.0))
+    margins, warnings = end_stops.assess(ch.design, contacts, r.metrics["peak_chamber_pressure"],
+                                         ch.derived.design_pressure, r.metrics["peak_rod_compression"],
+                                         r.metrics["peak_rod_tension"])
+    r.metrics |= margins
+    r.warnings.extend(warnings)
 
 
 def convert_params(scenario: str, params, raw: dict[str, Any]) -> dict[str, Any]:
@@ -368,7 +386,12 @@ def _cushion_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
     Q("entry_velocity", "m/s", default=None, doc="velocity at cushion entry (default the design's cushion entry velocity)", gt=0.0),
     T("end", ("cap", "rod"), default="cap"),
     T("orientation", ("vertical", "horizontal"), default="vertical"),
-    T("drive", ("hardover", "none"), default="hardover"),
+    T("drive", ("hardover", "none", "approach"), default="hardover",
+      doc="hardover: valve fully open into the cushion under full supply (the runaway of seed 000 §4.0); "
+          "none: power off, the load alone; approach: the valve held at the opening that gives the load "
+          "approach_acceleration at entry (a test rig's approach, seed 000 §4.2)"),
+    Q("approach_acceleration", "m/s**2", default=0.5 * 9.80665,
+      doc="drive=approach: acceleration into the cushion at entry (seed 000 §4.2 test: 0.5 g)"),
     Q("rate", "Hz", default=100000.0, doc="output sample rate (the energy integrals use it)", gt=0.0),
 ], duration=lambda a: 0.5, metrics=_cushion_metrics)
 def _cushion_drop(ch, a, opts):
@@ -397,7 +420,47 @@ def _cushion_drop(ch, a, opts):
     y0[L.Y_XV] = y0[L.Y_LEAD] = y0[L.Y_HYST] = sign * imax
     y0[L.Y_PS] = ch.get("supply_pressure")
     y0 = _steady_moving(ch, y0)
+    if a["drive"] == "approach":
+        y0 = _approach_opening(ch, y0, sign, a["approach_acceleration"], imax)
     return _setup(ch, y0, opts["duration"], a["rate"], opts, closed_loop=False, end=end, sign=sign, v_in=v_in)
+
+
+def _approach_opening(ch: Channel, y0: np.ndarray, sign: float, accel: float, imax: float) -> np.ndarray:
+    """The valve opening (held constant) and the steady pressures at which the load, moving at
+    the entry velocity, accelerates into the cushion at ``accel``: five unknowns (spool opening,
+    four pressures), five residuals (acceleration, four pressure rates).  Sets the constant
+    open-loop command to that opening.  An opening beyond the current limit is an InputError."""
+    from scipy.optimize import least_squares
+
+    from hydroservo.simulation.run import _derivs
+
+    idx = [L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L]
+    spool = [L.Y_XV, L.Y_LEAD, L.Y_HYST]
+    ps = max(ch.get("supply_pressure"), 1e5)
+
+    def state(u):
+        yy = y0.copy()
+        yy[idx] = u[:4] * ps
+        yy[spool] = u[4]
+        return yy
+
+    def fun(u):
+        ch.set("cmd_offset", u[4])
+        d = _derivs(ch, state(u))
+        return np.concatenate([d[idx] / (ps * 1e3), [(sign * d[L.Y_V] - accel) / 9.80665]])
+
+    u0 = np.concatenate([y0[idx] / ps, [y0[L.Y_XV]]])
+    lo = np.concatenate([np.full(4, -1.0), [-imax]])
+    hi = np.concatenate([np.full(4, 10.0), [imax]])
+    sol = least_squares(fun, np.clip(u0, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), xtol=1e-14, ftol=1e-14, gtol=1e-14,
+                        max_nfev=4000)
+    res = fun(sol.x)
+    if abs(res[4]) > 1e-3 or np.max(np.abs(res[:4])) > 1e-6:
+        raise InputError("approach_acceleration", accel,
+                         f"cannot be reached at the entry velocity with the valve within its current limit "
+                         f"(closest: {sign * _derivs(ch, state(sol.x))[L.Y_V]:.3g} m/s^2 at opening {sol.x[4]:+.3f})")
+    ch.set("cmd_offset", sol.x[4])
+    return state(sol.x)
 
 
 def _steady_moving(ch: Channel, y0: np.ndarray) -> np.ndarray:

@@ -82,6 +82,8 @@ class Fluid(Section):
     temperature: Temperature = Field(description="operating temperature")
     viscosity: Viscosity | None = Field(None, description="dynamic viscosity at operating temperature (else from the table/preset)")
     viscosity_table: ViscosityTable | None = None
+    cavitation: Literal["void", "none"] = Field("void", description="void: an oil node's pressure never falls below cavitation_pressure; a void opens and must refill before the pressure rises (mass-conserving); none: no floor (pressures may go below vacuum)")
+    cavitation_pressure: PressureNN = Field(0.0, description="absolute pressure at which the oil cavitates (vapour / gas-release pressure; 0 = vacuum)")
 
 
 class Supply(Section):
@@ -92,6 +94,7 @@ class Supply(Section):
     accumulator_gas_volume: Volume | None = Field(None, description="accumulator gas volume at precharge (enables the pump + accumulator supply model)")
     accumulator_precharge: PressureNN | None = Field(None, description="accumulator gas precharge pressure (gauge)")
     supply_line_volume: Volume = Field(0.0, description="oil volume of the supply line between pump, accumulator and valve")
+    anticavitation_valves: bool = Field(True, description="check valves from return into the jack ports, cracking at 0.2 bar (seed 000 §1.3)")
 
 
 class Cylinder(Section):

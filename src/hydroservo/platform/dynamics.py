@@ -432,7 +432,12 @@ class PlatformResult:
         if name in CL.STATE_NAMES and CL.STATE_NAMES.index(name) in list(self.model.hyd):
             k = list(self.model.hyd).index(CL.STATE_NAMES.index(name))
             cols = [D.N_BODY + i * self.model.nh + k for i in range(D.N_LEGS)]
-            return self.y[:n, cols]
+            out = self.y[:n, cols]
+            if name in ("p1", "p2", "p1l", "p2l"):  # node pressures: pressure states floored (channel_model.node_pressure)
+                ch = self.model.channels[0]
+                if ch.get("cavitation") > 0.5:
+                    out = np.maximum(out, [c.get("cavitation_floor") for c in self.model.channels])
+            return out
         raise KeyError(name)
 
     def point_kinematics(self, point) -> tuple[np.ndarray, np.ndarray]:

@@ -100,7 +100,7 @@ PP_FORCE: int
 PP_SCRATCH: int
 
 #: switching functions per leg (the channel model's)
-EVENTS_PER_LEG = 10
+EVENTS_PER_LEG = CL.N_EVENTS
 
 #: diagnostics per output row, platform part (then per leg: LEG_AUX_NAMES)
 AUX_NAMES = (

@@ -644,7 +644,7 @@ def events(t, y, p, g):
         if p[D.PP_EVENTS_ON] < 1.5:
             # lap edges off (0 = inactive): with six valves reversing together they would
             # restart the solver many times per cycle; the error control handles these kinks
-            for k in range(6, D.EVENTS_PER_LEG):
+            for k in range(CL.EVENTS_LAP[0], CL.EVENTS_LAP[1]):
                 gi[k] = 0.0
 
 

@@ -22,6 +22,7 @@ from hydroservo.calcs import registry
 from hydroservo.calcs.valve import land_coefficient_from_rating, velocity_with_rated_flow
 from hydroservo.design.schema import Cushion, Design
 from hydroservo.errors import InputError
+from hydroservo.fluids.bulk_modulus import P_ATM
 from hydroservo.simulation import layout as L
 
 #: Model values a design file may leave out, with the reason for each.
@@ -221,7 +222,7 @@ class Channel:
         # fluid
         put("bulk_modulus", fl.bulk_modulus)
         put("air_fraction", design.fluid.air_content)
-        put("p_atm", 101_325.0)
+        put("p_atm", P_ATM)
         put("polytropic", 1.0)
         put("density", rho)
 
@@ -287,7 +288,9 @@ class Channel:
             put("relief_pressure", 1e12)
             put("relief_coef", 0.0)
         put("anticav_crack", _d("anticav_crack"))
-        put("anticav_coef", sv.rated_flow / _d("anticav_full_drop"))
+        put("anticav_coef", sv.rated_flow / _d("anticav_full_drop") if sup.anticavitation_valves else 0.0)
+        put("cavitation", 1.0 if design.fluid.cavitation == "void" else 0.0)
+        put("cavitation_floor", design.fluid.cavitation_pressure - P_ATM)  # gauge, as every node pressure
         put("smooth_band", _d("smooth_fraction") * ps)
 
         # supply

@@ -258,10 +258,25 @@ def _supply_compliance(ps, p):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def node_pressure(state, p):
+    """Pressure of an oil node from its pressure state: with the void model on, never below the
+    cavitation floor (vapour / gas-release pressure, gauge).  Below the floor the state keeps
+    integrating the node's net inflow, beta/V (sum Q - dV/dt): its distance under the floor is
+    the void volume opened, V_void = (floor - state) V / beta, which must refill before the
+    pressure rises again -- mass-conserving cavitation as Hopsan's hydraulic nodes treat it
+    (a pressure state clamped at zero, its wave variables integrating on)."""
+    if p[L.P_CAVITATION] > 0.5:
+        floor = p[L.P_CAVITATION_FLOOR]
+        return state if state > floor else floor
+    return state
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def evaluate(t, y, p, dydt, aux, want_aux):
     """Derivatives of all states (into dydt) and, if want_aux, the diagnostics (into aux)."""
     x, v = y[L.Y_X], y[L.Y_V]
-    p1, p2, p1l, p2l = y[L.Y_P1], y[L.Y_P2], y[L.Y_P1L], y[L.Y_P2L]
+    p1, p2 = node_pressure(y[L.Y_P1], p), node_pressure(y[L.Y_P2], p)
+    p1l, p2l = node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
     xv, vv = y[L.Y_XV], y[L.Y_VV]
     ps = y[L.Y_PS] if p[L.P_SUPPLY_MODE] > 0.5 else p[L.P_SUPPLY_PRESSURE]
     pr = p[L.P_RETURN_PRESSURE]
@@ -452,7 +467,11 @@ def evaluate(t, y, p, dydt, aux, want_aux):
         aux[L.A_LEAK_FLOW] = q_int + q_e1 + q_e2
         aux[L.A_RELIEF_FLOW] = q_rel1 + q_rel2
         aux[L.A_ANTICAV_FLOW] = q_ac1 + q_ac2
-        aux[L.A_OIL_MASS] = r1 * v1 + r2 * v2 + r1l * v1l + r2l * v2l
+        # the void each node has opened (node_pressure): its oil fills the rest of the volume
+        w1, w2 = (p1 - y[L.Y_P1]) * v1 / b1, (p2 - y[L.Y_P2]) * v2 / b2
+        w1l, w2l = (p1l - y[L.Y_P1L]) * v1l / b1l, (p2l - y[L.Y_P2L]) * v2l / b2l
+        aux[L.A_VOID_VOLUME] = w1 + w2 + w1l + w2l
+        aux[L.A_OIL_MASS] = r1 * (v1 - w1) + r2 * (v2 - w2) + r1l * (v1l - w1l) + r2l * (v2l - w2l)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -481,7 +500,7 @@ def rhs(t, y, p, dydt):
         dydt[i] = p[L.P_D_FULL + int(p[L.P_ACTIVE + i])]
 
 
-N_EVENTS = 12
+N_EVENTS = L.N_EVENTS
 
 
 @_jit
@@ -509,8 +528,9 @@ def _segment_switch(penetration, p, off_n, off_seg):
 @_jit
 def _events_full(t, y, p, g):
     """Switching functions at the kinks of the model: cushion entries, end-stop
-    contacts, spool travel limits, the four lap edges and the boundaries of the
-    spears' segments (:func:`_segment_switch`).
+    contacts, spool travel limits, the four lap edges, the boundaries of the
+    spears' segments (:func:`_segment_switch`) and the cavitation floor of each oil node
+    (:func:`node_pressure`).
     The solver restarts on each crossing so the step never straddles a kink."""
     x, xv = y[L.Y_X], y[L.Y_XV]
     stroke = p[L.P_STROKE]
@@ -526,6 +546,12 @@ def _events_full(t, y, p, g):
     g[9] = xv - p[L.P_LAP_BT]
     g[10] = _segment_switch(p[L.P_CUSHION_LEN_CAP] - x, p, L.P_N_SEG_CAP, L.P_SEG_CAP)
     g[11] = _segment_switch(x - (stroke - p[L.P_CUSHION_LEN_ROD]), p, L.P_N_SEG_ROD, L.P_SEG_ROD)
+    cav = p[L.P_CAVITATION] > 0.5
+    floor = p[L.P_CAVITATION_FLOOR]
+    g[12] = y[L.Y_P1] - floor if cav else 1.0
+    g[13] = y[L.Y_P2] - floor if cav else 1.0
+    g[14] = y[L.Y_P1L] - floor if cav else 1.0
+    g[15] = y[L.Y_P2L] - floor if cav else 1.0
 
 
 @events_function(allocation_free=True)
@@ -598,12 +624,28 @@ def _d_cushion(penetration, p, off_n, off_seg, off_meter):
 
 @_jit
 def jacobian(t, y, p, J):
-    """df/dy of :func:`evaluate` into J (pre-zeroed by the solver)."""
+    """df/dy of :func:`evaluate` into J (pre-zeroed by the solver): the slopes at the node
+    pressures (:func:`_jacobian_at_pressures`) times d(pressure)/d(state) of each node, 1 above
+    the cavitation floor, 0 below it (:func:`node_pressure`)."""
+    _jacobian_at_pressures(t, y, p, J)
+    if p[L.P_CAVITATION] > 0.5:
+        floor = p[L.P_CAVITATION_FLOOR]
+        for k in (L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L):
+            if not y[k] > floor:
+                for i in range(L.N_STATES):
+                    J[i, k] = 0.0
+
+
+@_jit
+def _jacobian_at_pressures(t, y, p, J):
+    """df/dy of :func:`evaluate` with respect to the node pressures (equal to the pressure
+    states above the cavitation floor)."""
     X, V, P1, P2, P1L, P2L, XV, VV, Z, LEAD, HYST, PS, MIN, MOUT = (
         L.Y_X, L.Y_V, L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L, L.Y_XV, L.Y_VV, L.Y_Z, L.Y_LEAD, L.Y_HYST, L.Y_PS,
         L.Y_M_IN, L.Y_M_OUT)
     x, v = y[X], y[V]
-    p1, p2, p1l, p2l = y[P1], y[P2], y[P1L], y[P2L]
+    p1, p2 = node_pressure(y[P1], p), node_pressure(y[P2], p)
+    p1l, p2l = node_pressure(y[P1L], p), node_pressure(y[P2L], p)
     xv = y[XV]
     dyn_supply = p[L.P_SUPPLY_MODE] > 0.5
     ps = y[PS] if dyn_supply else p[L.P_SUPPLY_PRESSURE]
@@ -929,7 +971,7 @@ def dfdt_full(t, y, p, ft):
     for k in range(L.N_STATES):
         ft[k] = 0.0
     c0, c1, c2, c3 = command(t, p)
-    x, p1l, p2l = y[L.Y_X], y[L.Y_P1L], y[L.Y_P2L]
+    x, p1l, p2l = y[L.Y_X], node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
     u = demand(c0, c1, c2, x, p1l, p2l, p)
     if int(p[L.P_CONTROL_MODE]) == L.CTRL_POSITION:
         du = (p[L.P_KV] * c1 + p[L.P_K3] * c2 + p[L.P_KACC] * c3) / p[L.P_VALVE_VELOCITY_GAIN]

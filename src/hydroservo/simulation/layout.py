@@ -95,6 +95,7 @@ _PARAMS = (
     ("leak_int", 1), ("leak_ext_cap", 1), ("leak_ext_rod", 1),
     ("relief_pressure", 1), ("relief_coef", 1),
     ("anticav_crack", 1), ("anticav_coef", 1),
+    ("cavitation", 1), ("cavitation_floor", 1),  # void model on (1) / off (0); its floor, gauge Pa
     ("smooth_band", 1),             # pressure band of the smoothed valve characteristics
     # supply
     ("supply_mode", 1),             # 0 constant pressure, 1 pump + accumulator
@@ -145,8 +146,15 @@ AUX_NAMES = (
     "force_hydraulic", "force_friction", "force_stop", "force_load",
     "flow_cap", "flow_rod", "flow_supply", "flow_return",
     "cushion_area_cap", "cushion_area_rod", "cushion_flow_cap", "cushion_flow_rod",
-    "leak_flow", "relief_flow", "anticav_flow", "oil_mass",
+    "leak_flow", "relief_flow", "anticav_flow", "oil_mass", "void_volume",
 )
+
+#: switching functions of the channel model (channel_model._events_full): cushion entries (2),
+#: end stops (2), spool limits (2), lap edges (4), spear segment boundaries (2), cavitation
+#: floors of the four oil nodes (4)
+N_EVENTS = 16
+#: the lap-edge switching functions among them (the platform may switch these off)
+EVENTS_LAP = (6, 10)
 N_AUX = len(AUX_NAMES)
 for _i, _n in enumerate(AUX_NAMES):
     globals()["A_" + _n.upper()] = _i

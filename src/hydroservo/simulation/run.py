@@ -31,7 +31,7 @@ AUX_UNITS = {
     "spool": "", "force_hydraulic": "N", "force_friction": "N", "force_stop": "N", "force_load": "N",
     "flow_cap": "m**3/s", "flow_rod": "m**3/s", "flow_supply": "m**3/s", "flow_return": "m**3/s",
     "cushion_area_cap": "m**2", "cushion_area_rod": "m**2", "cushion_flow_cap": "m**3/s",
-    "cushion_flow_rod": "m**3/s", "leak_flow": "m**3/s", "relief_flow": "m**3/s", "anticav_flow": "m**3/s",
+    "cushion_flow_rod": "m**3/s", "leak_flow": "m**3/s", "relief_flow": "m**3/s", "anticav_flow": "m**3/s", "void_volume": "m**3",
     "oil_mass": "kg",
 }
 
@@ -333,6 +333,9 @@ def run_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *
     aux = np.full((len(res.t), L.N_AUX), np.nan)
     if n:
         M.outputs(np.ascontiguousarray(res.t), np.ascontiguousarray(y_full), n, p, aux)
+    if ch.get("cavitation") > 0.5:  # report node pressures (never below the floor); the void is aux void_volume
+        for k in (L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L):
+            np.maximum(y_full[:n, k], ch.get("cavitation_floor"), out=y_full[:n, k])
     stats = {"steps": res.n_steps, "rejected": res.n_rejected, "rhs_evaluations": res.n_rhs,
              "jacobians": res.n_jac, "events": res.n_events_total, "wall_time": wall, "states": len(active)}
     out = SimulationResult(scenario, ch.design.title, res.t, y_full, aux, n, res.status,

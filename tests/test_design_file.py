@@ -171,3 +171,70 @@ def test_field_reference_is_current():
 
     text = (ROOT / "docs" / "design-file.md").read_text(encoding="utf-8")
     assert update_doc(text) == text, "docs/design-file.md is stale: run hydroservo.design.docs.write_doc()"
+
+
+@pytest.mark.parametrize("old, new, field", [
+    ('relief_pressure = "2000 psi"', 'relief_pressure = "1000 psi"', "supply.relief_pressure"),
+    ('return_pressure = "100 psi"', 'return_pressure = "1500 psi"', "supply.return_pressure"),
+])
+@pytest.mark.parametrize("command", [["calc"], ["simulate", "--scenario", "step"], ["linearize"]])
+def test_supply_pressures_checked_by_every_command(tmp_path, old, new, field, command):
+    """A relief setting below the supply would become the structural design pressure (the hoop
+    stress halved, every requirement passing); a return at or above supply leaves no valve drop.
+    One validation path: every command refuses both, naming the field, with exit 2."""
+    import subprocess
+    import sys
+
+    from conftest import S500_PATH
+
+    p = tmp_path / "bad.toml"
+    p.write_text(S500_PATH.read_text(encoding="utf-8").replace(old, new), encoding="utf-8")
+    argv = [sys.executable, "-m", "hydroservo.cli.main", command[0], str(p), *command[1:]]
+    r = subprocess.run(argv, capture_output=True, text=True)
+    assert r.returncode == 2
+    assert field in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("kind", ["deep", "binary", "folder", "bom"])
+@pytest.mark.parametrize("command", ["calc", "validate", "platform kinematics", "study run"])
+def test_unreadable_input_files_are_clean_errors(tmp_path, kind, command):
+    """Every loader reads through one helper (design.toml_file.read_toml): a file nested beyond
+    the TOML parser's recursion, a binary file, a folder: exit 2 naming the file, no traceback;
+    a UTF-8 byte-order mark is accepted."""
+    from conftest import S500_PATH
+
+    p = tmp_path / "input.toml"
+    if kind == "deep":
+        p.write_text("a = " + "[" * 5000 + "]" * 5000, encoding="utf-8")
+    elif kind == "binary":
+        p.write_bytes(bytes(range(128, 256)) * 3)
+    elif kind == "folder":
+        p.mkdir()
+    else:
+        p.write_bytes(b"\xef\xbb\xbf" + S500_PATH.read_bytes())
+    argv = [sys.executable, "-m", "hydroservo.cli.main", *command.split(), str(p)]
+    if command == "study run":
+        argv += ["-o", str(tmp_path / "out.parquet")]
+    r = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+    assert "Traceback" not in r.stderr
+    if kind == "bom" and command == "calc":
+        assert r.returncode == 0
+    elif kind != "bom":
+        assert r.returncode == 2 and str(p) in r.stderr.replace("\n", "")
+
+
+@pytest.mark.parametrize("kind", ["binary", "folder"])
+def test_study_with_an_unreadable_design_is_a_clean_error(tmp_path, kind):
+    d = tmp_path / "base.toml"
+    if kind == "binary":
+        d.write_bytes(bytes(range(128, 256)))
+    else:
+        d.mkdir()
+    s = tmp_path / "study.toml"
+    s.write_text('[study]\ndesign = "base.toml"\n[[parameters]]\nfield = "cylinder.bore"\nvalues = ["3 in"]\n'
+                 'outputs = ["rod.critical_load"]\n', encoding="utf-8")
+    r = subprocess.run([sys.executable, "-m", "hydroservo.cli.main", "study", "run", str(s), "-o", str(tmp_path / "o.parquet")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "base.toml" in r.stderr.replace("\n", "")  # the console wraps long paths
+    assert not (tmp_path / "o.parquet").exists()

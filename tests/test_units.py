@@ -64,3 +64,35 @@ def test_angular_rates_become_cycles_per_second(text, hz):
 
 def test_one_per_second_is_not_treated_as_angular():
     assert units.parse("15 1/s", "1/s") == 15.0
+
+
+@pytest.mark.parametrize("text, why", [
+    ("9**9**9 in", "chains powers"),                   # pint would evaluate 9**(9**9) on big integers: never returns
+    ("2 in ** 100000", "exponents are limited"),
+    ("2 in ** (3 * 4)", "not a plain number"),
+    ("1,3 m", "comma"),                                # pint reads 13 m
+    ("0,5 in", "comma"),                               # pint drops the comma
+    ("2 in=3", "'='"),                                 # pint reads 6 in
+    ("3 5 in", "two numbers side by side"),            # pint reads 15 in
+    ("1" + "0" * 400 + " s", "too large"),             # an int beyond a float
+    ("10**400 m", "too large"),
+])
+def test_quantity_strings_pint_would_misread_or_never_finish_are_refused(text, why):
+    import time
+
+    t0 = time.perf_counter()
+    with pytest.raises(InputError, match=why) as exc:
+        units.parse(text, "m" if "s" not in text.split()[-1] else "s", "cylinder.bore")
+    assert time.perf_counter() - t0 < 1.0
+    assert "cylinder.bore" in str(exc.value)
+
+
+@pytest.mark.parametrize("text, unit, value", [
+    ("3.14 1/s", "1/s", 3.14),                          # a number before the unit 1/s stays
+    ("(4 * 19.6 cm**2 / pi)**0.5", "m", (4 * 19.6e-4 / 3.141592653589793) ** 0.5),
+    ("1.5e-3 m**3/s", "m**3/s", 1.5e-3),
+    ("2 kN + 1.01325 bar * 8 cm**2", "N", 2000 + 1.01325e5 * 8e-4),
+    ("1 in ** -1", "1/m", 1 / 0.0254),
+])
+def test_ordinary_quantity_strings_still_read(text, unit, value):
+    assert units.parse(text, unit, "f") == pytest.approx(value, rel=1e-12)

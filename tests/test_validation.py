@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+import textwrap
 
 import pytest
 
@@ -99,11 +100,16 @@ def test_failing_case_exits_1(tmp_path):
         ("[[case]]\nid='x'\ncalc='no_such_calc'\n[[case.expect]]\nquantity='a.b'\nvalue=1\nrel_tol=0.1\n", "no_such_calc"),
     ],
 )
-def test_bad_case_inputs_fail_with_message(tmp_path, text, fragment):
+def test_bad_case_inputs_are_cases_file_errors(tmp_path, text, fragment):
+    """An input of the wrong kind or an unknown calc is a mistake in the cases file (exit 2 from
+    the CLI), not a calculation that failed its case."""
+    from hydroservo.errors import DesignFileError
+
     f = tmp_path / "c.toml"
     f.write_text(text)
-    (r,) = run_cases([f])
-    assert r.status == "fail" and fragment in r.message
+    with pytest.raises(DesignFileError, match=fragment) as exc:
+        run_cases([f])
+    assert exc.value.path == str(f)
 
 
 def test_malformed_cases_file_exit_2(tmp_path):
@@ -117,3 +123,39 @@ def test_malformed_cases_file_exit_2(tmp_path):
 def test_json_has_no_nan():
     data = to_json(run_cases())
     json.dumps(data, allow_nan=False)
+
+
+@pytest.mark.parametrize("change, message", [
+    (('rel_tol = 0.005', 'rel_tol = "0.005"'), "must be a number"),
+    (('rel_tol = 0.005', 'rel_tol = -0.1'), "must be a finite number >= 0"),
+    (('rel_tol = 0.005', 'rel_tol = nan'), "must be a finite number >= 0"),
+    (('load = "6400 lbf"', 'load = "6400 furlongs"'), "inputs.load"),
+    (('value = "100000 lbf"', 'value = "100000 in"'), "expect.rod.critical_load"),
+])
+def test_malformed_cases_are_input_errors_not_failures(tmp_path, change, message):
+    """A cases file that is wrong (a tolerance that is not a non-negative number, an input or an
+    expected value of the wrong kind) exits 2 naming the file, the case and the field; only a
+    calculation that disagrees with its case is a FAIL (exit 1)."""
+    import subprocess
+    import sys
+
+    text = textwrap.dedent('''
+        [[case]]
+        id = "rod"
+        calc = "rod_buckling"
+        inputs = { rod_outside_diameter = "2.5 in", length = "73 in", modulus = "30e6 psi", yield_strength = "85000 psi", load = "6400 lbf" }
+        [[case.expect]]
+        quantity = "rod.critical_load"
+        value = "100000 lbf"
+        rel_tol = 0.005
+        ''')
+    good = tmp_path / "good.toml"
+    good.write_text(text, encoding="utf-8")
+    r = subprocess.run([sys.executable, "-m", "hydroservo.cli.main", "validate", str(good)], capture_output=True, text=True)
+    assert r.returncode == 1  # a well-formed case whose expected value the calc does not reproduce
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace(*change), encoding="utf-8")
+    r = subprocess.run([sys.executable, "-m", "hydroservo.cli.main", "validate", str(bad)], capture_output=True, text=True)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    err = r.stderr.replace("\n", "")
+    assert message in err and "bad.toml" in err

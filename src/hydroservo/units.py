@@ -109,6 +109,38 @@ def dimensionality(unit: str) -> str:
     return str(_unit(unit).dimensionality) if unit else "dimensionless"
 
 
+#: largest exponent a quantity string may raise to: pint evaluates ``**`` on unbounded integers,
+#: so '9**9**9 in' would compute a number of 370 million digits and never return
+MAX_EXPONENT = 1000.0
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_POWER = re.compile(r"(\*\*|\^)\s*(\(\s*" + _NUMBER + r"\s*\)|" + _NUMBER + r")?")
+_ADJACENT_NUMBERS = re.compile(r"(?:\d|\.)\s+(?=[\d.])(?!1\s*/)")  # '3.14 1/s' is the unit 1/s
+_EXPONENT_PART = re.compile(r"(?<=[\d.])[eE][-+]?\d+")
+
+
+def _refuse_text(text: str) -> str | None:
+    """Why a quantity string is refused before pint reads it, or None: what pint would read
+    silently wrong -- a comma (dropped: '1,3 m' is 13 m, a decimal comma a common habit), '='
+    ('2 in=3' is 6 in), two numbers side by side ('3 5 in' is 15 in; '3.14 1/s' is the unit 1/s
+    and stays) -- or not in bounded time:
+    a power whose exponent is not one plain number of at most MAX_EXPONENT ('9**9**9')."""
+    if "," in text:
+        return "contains a comma; write one number with a decimal point (e.g. '1.3 m'): pint would drop the comma"
+    if "=" in text:
+        return "contains '='; write one quantity (e.g. '2 in')"
+    if _ADJACENT_NUMBERS.search(_EXPONENT_PART.sub("", text)):
+        return "has two numbers side by side; write one number (pint would multiply them)"
+    for m in _POWER.finditer(text):
+        exp = m.group(2)
+        if exp is None:
+            return "raises to a power that is not a plain number; write the exponent as a number (e.g. '**2')"
+        if abs(float(exp.strip("() \t"))) > MAX_EXPONENT:
+            return f"raises to the power {exp.strip()}; exponents are limited to +-{MAX_EXPONENT:g}"
+        if text[m.end():].lstrip().startswith(("**", "^")):
+            return "chains powers ('a**b**c'); write one exponent"
+    return None
+
+
 def parse(value: Any, unit: str, field: str = "") -> float:
     """Convert a user value to a float in ``unit`` (an SI unit string).
 
@@ -127,6 +159,8 @@ def parse(value: Any, unit: str, field: str = "") -> float:
         raise
     except pint.errors.PintError as exc:  # DimensionalityError, OffsetUnitCalculusError, ...
         raise InputError(field, value, f"cannot be converted to {dimensionality(unit)} (e.g. {unit or '1'}): {exc}") from None
+    except (OverflowError, RecursionError, MemoryError):  # an integer too large for a float, an absurd nesting
+        raise InputError(field, value, "is too large to be a number (beyond 1.8e308)") from None
 
 
 def _parse(value: Any, unit: str, field: str) -> float:
@@ -143,6 +177,9 @@ def _parse(value: Any, unit: str, field: str) -> float:
             text = value.strip()
             if not text:
                 raise InputError(field, value, "is empty; expected a quantity string")
+            why = _refuse_text(text)
+            if why:
+                raise InputError(field, value, why)
             try:
                 q = Q_(text)
             except Exception as exc:  # pint raises many kinds; all mean "not a quantity"

@@ -4,7 +4,6 @@ name the field, the value as the user wrote it, and what was expected."""
 from __future__ import annotations
 
 import difflib
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -99,15 +98,7 @@ def parse_design(raw: dict, path: str = "<design>", design_dir: str | None = Non
 
 def load_design(path: str | Path) -> Design:
     """Read and validate a design file.  Raises DesignFileError with every problem found."""
+    from hydroservo.design.toml_file import read_toml
+
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise DesignFileError(str(p), ["file not found"]) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DesignFileError(str(p), [f"cannot be read: {exc}"]) from None
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignFileError(str(p), [f"is not valid TOML: {exc}"]) from None
-    return parse_design(raw, str(p), str(p.parent))
+    return parse_design(read_toml(p), str(p), str(p.parent))

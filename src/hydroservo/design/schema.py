@@ -96,6 +96,20 @@ class Supply(Section):
     supply_line_volume: Volume = Field(0.0, description="oil volume of the supply line between pump, accumulator and valve")
     anticavitation_valves: bool = Field(True, description="check valves from return into the jack ports, cracking at 0.2 bar (seed 000 §1.3)")
 
+    @model_validator(mode="after")
+    def _pressures(self):
+        problems = []
+        if self.return_pressure >= self.pressure:
+            problems.append(("return_pressure", self.return_pressure, f"must be below supply.pressure = {_psi(self.pressure)}"))
+        if self.relief_pressure is not None and self.relief_pressure < self.pressure:
+            # the structural checks take the relief setting as the design pressure: below supply they would pass on
+            # a pressure the jack sees in normal service
+            problems.append(("relief_pressure", self.relief_pressure,
+                             f"must be at least supply.pressure = {_psi(self.pressure)} (a relief valve opens above the working pressure)"))
+        if problems:
+            raise CrossFieldError(problems)
+        return self
+
 
 class Cylinder(Section):
     bore: Length = Field(description="cylinder bore diameter (cap-end piston diameter)")
@@ -507,3 +521,7 @@ class CrossFieldError(ValueError):
 
 def _in(x: float) -> str:
     return f"{x / 0.0254:.6g} in ({x * 1000:.6g} mm)"
+
+
+def _psi(x: float) -> str:
+    return f"{x / 6894.757293168:.6g} psi ({x / 1e5:.6g} bar)"

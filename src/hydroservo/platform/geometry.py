@@ -32,10 +32,8 @@ suggestion; every problem is reported at once (:class:`DesignFileError`).
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -401,15 +399,7 @@ def parse_platform(raw: dict, path: str = "<platform>", platform_dir: str | None
 
 def load_platform(path: str | Path) -> Platform:
     """Read and validate a platform file and the actuator design(s) it references."""
+    from hydroservo.design.toml_file import read_toml
+
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise DesignFileError(str(p), ["file not found"]) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DesignFileError(str(p), [f"cannot be read: {exc}"]) from None
-    try:
-        raw: Any = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignFileError(str(p), [f"is not valid TOML: {exc}"]) from None
-    return parse_platform(raw, str(p), str(p.parent))
+    return parse_platform(read_toml(p), str(p), str(p.parent))

@@ -22,7 +22,6 @@ import difflib
 import hashlib
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -305,15 +304,10 @@ def _output_unit(name: str, quantities: dict, scenarios: set[str]) -> str:
 
 def load_study(path: str | Path) -> Study:
     """Read and validate a study file.  Raises DesignFileError / InputError naming the problem."""
+    from hydroservo.design.toml_file import read_toml
+
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DesignFileError(str(p), ["file not found"]) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DesignFileError(str(p), [f"cannot be read: {exc}"]) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignFileError(str(p), [f"is not valid TOML: {exc}"]) from None
+    data = read_toml(p)
     known = {"study", "parameters", "outputs", "simulation", "constraints", "objective", "optimize"}
     for k in data:
         if k not in known:
@@ -327,12 +321,9 @@ def load_study(path: str | Path) -> Study:
     if not isinstance(dpath, str):
         raise InputError("study.design", dpath, "must be the path of the base design file (relative to the study file)")
     design_file = (p.parent / dpath).resolve()
-    try:
-        raw = tomllib.loads(design_file.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError("study.design", dpath, f"names a file that does not exist ({design_file})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignFileError(str(design_file), [f"is not valid TOML: {exc}"]) from None
+    if not design_file.exists():
+        raise InputError("study.design", dpath, f"names a file that does not exist ({design_file})")
+    raw = read_toml(design_file)
     base = parse_design(raw, str(design_file), str(design_file.parent))
     method = st.get("method", "grid")
     if method not in METHODS:

@@ -9,7 +9,6 @@ format runs through the same registered calculations users call.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -55,13 +54,10 @@ def default_cases_path() -> Path:
 
 def load_cases(path: str | Path) -> list[dict]:
     """Read a cases file and check its structure (exit-2 errors name the case and field)."""
+    from hydroservo.design.toml_file import read_toml
+
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DesignFileError(str(p), ["file not found"]) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignFileError(str(p), [f"is not valid TOML: {exc}"]) from None
+    data = read_toml(p)
     cases = data.get("case")
     if not isinstance(cases, list) or not cases:
         raise DesignFileError(str(p), ["has no [[case]] tables"])
@@ -87,12 +83,30 @@ def load_cases(path: str | Path) -> list[dict]:
         for j, e in enumerate(expects):
             if not isinstance(e, dict) or "quantity" not in e or "value" not in e:
                 problems.append(f"{where}.expect[{j}] needs 'quantity' and 'value'")
-            elif not isinstance(e["value"], str) or _is_quantity_text(e["value"]):
-                if "rel_tol" not in e and "abs_tol" not in e and not isinstance(e["value"], str):
-                    problems.append(f"{where}.expect[{j}] ({e['quantity']}) needs rel_tol or abs_tol")
+            else:
+                if not isinstance(e["value"], str) or _is_quantity_text(e["value"]):
+                    if "rel_tol" not in e and "abs_tol" not in e and not isinstance(e["value"], str):
+                        problems.append(f"{where}.expect[{j}] ({e['quantity']}) needs rel_tol or abs_tol")
+                problems.extend(_tolerance_problems(e, f"{where}.expect[{j}] ({e['quantity']})"))
     if problems:
         raise DesignFileError(str(p), problems)
     return cases
+
+
+def _tolerance_problems(e: dict, where: str) -> list[str]:
+    """rel_tol a plain non-negative finite number; abs_tol one too, or a quantity string."""
+    out = []
+    for key in ("rel_tol", "abs_tol"):
+        if key not in e:
+            continue
+        v = e[key]
+        if key == "abs_tol" and isinstance(v, str):
+            continue  # a quantity ('0.5 psi'), converted in the output's unit when the case runs
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            out.append(f"{where}.{key} = {v!r} must be a number (e.g. 0.005){'' if key == 'rel_tol' else ' or a quantity string'}")
+        elif not (math.isfinite(v) and v >= 0.0):
+            out.append(f"{where}.{key} = {v!r} must be a finite number >= 0")
+    return out
 
 
 def _is_quantity_text(s: str) -> bool:
@@ -141,7 +155,11 @@ def run_case(case: dict) -> CaseResult:
         return res
     try:
         spec = registry.get(name)
-        outputs = spec(**spec.convert_inputs(case.get("inputs", {}), f"{cid}.inputs"))
+        kwargs = spec.convert_inputs(case.get("inputs", {}), f"{cid}.inputs")
+    except InputError as exc:  # an unknown calc or a malformed input: the cases file is wrong, not the calc
+        raise DesignFileError(f"case {cid}", [str(exc)]) from None
+    try:
+        outputs = spec(**kwargs)
     except HydroservoError as exc:
         res.status, res.message = "fail", str(exc)
         return res
@@ -156,10 +174,8 @@ def run_case(case: dict) -> CaseResult:
         try:
             exp = _to_si(e["value"], unit, f"{cid}.expect.{qname}")
             seed = _to_si(e["seed_value"], unit, f"{cid}.expect.{qname}.seed_value") if "seed_value" in e else None
-        except InputError as exc:
-            res.checks.append(Check(qname, e["value"], outputs[qname], unit, False, None, None, "", None))
-            res.message = str(exc)
-            continue
+        except InputError as exc:  # an expected value that is not a quantity of the output's unit
+            raise DesignFileError(f"case {cid}", [str(exc)]) from None
         rel_tol, abs_tol = e.get("rel_tol"), e.get("abs_tol")
         abs_tol_si = _to_si(abs_tol, unit, f"{cid}.expect.{qname}.abs_tol") if isinstance(abs_tol, str) else abs_tol
         ok, rel, ab = _compare(exp, outputs[qname], rel_tol, abs_tol_si)
@@ -176,7 +192,10 @@ def run_cases(paths: list[str | Path] | None = None) -> list[CaseResult]:
     results: list[CaseResult] = []
     for f in files:
         for case in load_cases(f):
-            results.append(run_case(case))
+            try:
+                results.append(run_case(case))
+            except DesignFileError as exc:  # a malformed case: name the file and the case
+                raise DesignFileError(str(f), [f"{exc.path}: {p}" for p in exc.problems]) from None
     return results
 
 

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 from hydroservo import units
-from hydroservo.errors import InputError
+from hydroservo.errors import DesignFileError, InputError
 
 #: [servovalve] fields that are about the preset itself, never filled from one
 _SELF_FIELDS = ("preset", "datasheet")
@@ -164,17 +164,13 @@ def parse_catalogue(data: dict, origin: str) -> list[ValvePreset]:
 
 def load_datasheet(path: str | Path) -> list[ValvePreset]:
     """Read a user's valve datasheet file (same format as the built-in catalogue)."""
+    from hydroservo.design.toml_file import read_toml
+
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("datasheet", str(p), "file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("datasheet", str(p), f"cannot be read: {exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("datasheet", str(p), f"is not valid TOML: {exc}") from None
+        data = read_toml(p)
+    except DesignFileError as exc:  # the datasheet is a field of the design file: name it
+        raise InputError("datasheet", str(p), "; ".join(exc.problems)) from None
     return parse_catalogue(data, str(p))
 
 

@@ -157,3 +157,44 @@ def test_simulated_phase_continues_through_resonance(ind):
     lin = np.interp([10.0, 30.0], fd, lin_dense)
     assert np.all(np.diff(sim["phase_deg"]) < 0)
     assert np.allclose(sim["phase_deg"], lin, atol=15.0)
+
+
+def test_unstable_loop_reports_no_margins_or_bandwidth(tmp_path):
+    """A position-loop gain far above the hydraulic resonance's allowance (400 1/s on the Series 500)
+    makes the closed loop unstable: its own poles say so, and neither margins nor bandwidths are
+    given for it (the open loop's crossovers would still print healthy-looking numbers)."""
+    from hydroservo.design import load_design
+    from hydroservo.linear.linearize import bandwidths, linearize, margins, stability
+
+    from conftest import S500_PATH
+
+    p = tmp_path / "fast.toml"
+    p.write_text(S500_PATH.read_text(encoding="utf-8").replace('position_loop_gain = "3.14 1/s"',
+                                                               'position_loop_gain = "400 1/s"'), encoding="utf-8")
+    d = load_design(p)
+    lm = linearize(d)
+    st = stability(lm)
+    assert not st["stable"] and st["unstable_poles"] >= 1 and st["max_real_part"] > 0
+    assert max(np.linalg.eigvals(lm.A).real) == pytest.approx(st["max_real_part"])
+    mg = margins(d)
+    assert mg["closed_loop_stable"] is False and mg["gain_margin_db"] is None and mg["phase_margin_deg"] is None
+    assert bandwidths(lm) == {"bandwidth_3db": None, "bandwidth_90deg": None}
+    good = linearize(load_design(S500_PATH))
+    assert stability(good)["stable"] and margins(load_design(S500_PATH))["closed_loop_stable"] is True
+
+
+def test_bandwidth_not_found_is_none_not_the_sweep_end():
+    """A response that is zero, or one already below -3 dB at the sweep's start, has no bandwidth
+    inside the sweep: None, not the sweep's first frequency."""
+    from hydroservo.linear.linearize import LinearModel, bandwidths
+
+    A = np.array([[-1.0]])
+    zero = LinearModel(A, np.zeros((1, 2)), np.zeros((3, 1)), np.zeros((3, 2)), ["x"], ["command", "force"],
+                       ["position", "velocity", "acceleration"], {})
+    assert bandwidths(zero) == {"bandwidth_3db": None, "bandwidth_90deg": None}
+    # a first-order lag at 1 Hz: -3 dB at 1 Hz inside the sweep; a sweep that ends at 0.5 Hz does not reach it
+    lag = LinearModel(np.array([[-2 * np.pi]]), np.array([[2 * np.pi, 0.0]]), np.array([[1.0], [0.0], [0.0]]),
+                      np.zeros((3, 2)), ["x"], ["command", "force"], ["position", "velocity", "acceleration"], {})
+    # within the sweep spacing (4000 points over 5 decades: 0.29 % apart, interpolated linearly)
+    assert bandwidths(lag)["bandwidth_3db"] == pytest.approx(1.0, rel=3e-3)
+    assert bandwidths(lag, f_lo=0.01, f_hi=0.5)["bandwidth_3db"] is None

@@ -47,16 +47,16 @@ def _fd_jacobian(ch, y, t=0.3):
                          ids=lambda p: p.stem)
 def test_analytic_jacobian_matches_finite_differences(path, failed):
     ch = Channel.from_design(load_design(path))
-    if failed:  # solenoid valve, metering orifice and valve bias in the equations
-        ch.set("pf_time", 0.0)
-        if ch.get("meter_coef") == 0.0:
-            ch.set("meter_coef", 1e-8)
     # switch on every optional part of the model so all rows are exercised
     ch.set("lead_tz", 0.01)
     ch.set("lead_tp", 0.002)
     ch.set("hysteresis", 0.02)
     ch.set("threshold", 0.01)
-    y0 = equilibrium(ch, ch.get("stroke") / 2)
+    y0 = equilibrium(ch, ch.get("stroke") / 2)  # a base state held by the loop (before any failure)
+    if failed:  # solenoid valve, metering orifice and valve bias in the equations
+        ch.set("pf_time", 0.0)
+        if ch.get("meter_coef") == 0.0:
+            ch.set("meter_coef", 1e-8)
     rng = np.random.default_rng(7)
     ps = ch.get("supply_pressure")
     for _ in range(60):
@@ -467,3 +467,26 @@ def test_spear_segment_boundaries_are_switching_surfaces():
         # one sign change per boundary (the last: where the area stops following the spear)
         assert len(flips) == n, (flips, bounds)
         np.testing.assert_allclose(flips, bounds, atol=2 * (pen[1] - pen[0]))
+
+
+def test_channel_that_cannot_hold_its_load_is_refused_not_run(tmp_path):
+    """A valve a million times too large makes the position loop unable to hold the load at rest
+    (the Newton start settles elsewhere): the run is refused with the reason, exit 2, instead of
+    starting at a stop and reporting that as a result."""
+    p = tmp_path / "huge-valve.toml"
+    p.write_text(S500.read_text(encoding="utf-8").replace('rated_flow = "84 gpm"', 'rated_flow = "1e6 gpm"'),
+                 encoding="utf-8")
+    r = subprocess.run(CLI + ["simulate", str(p), "--scenario", "step", "--json"], capture_output=True, text=True)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "no equilibrium" in r.stderr and r.stdout == ""
+
+
+@pytest.mark.parametrize("sets", [["frequency=1e-9 Hz"], ["cycles=1e12"], ["rate=1e12 Hz"]])
+def test_output_grids_beyond_memory_are_refused_before_allocating(sets):
+    argv = CLI + ["simulate", str(IND), "--scenario", "sine"]
+    for s in sets:
+        argv += ["--set", s]
+    r = subprocess.run(argv, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    err = " ".join(r.stderr.split())  # the console wraps long lines
+    assert "GiB" in err and "output samples" in err

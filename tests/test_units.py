@@ -96,3 +96,12 @@ def test_quantity_strings_pint_would_misread_or_never_finish_are_refused(text, w
 ])
 def test_ordinary_quantity_strings_still_read(text, unit, value):
     assert units.parse(text, unit, "f") == pytest.approx(value, rel=1e-12)
+
+
+@pytest.mark.parametrize("text, unit", [("1e300 in", "m"), ("1e-300 in", "m"), ("1e300 psi", "Pa"), ("1e300 lbf", "N")])
+def test_magnitudes_beyond_any_actuator_are_refused(text, unit):
+    """1e300 in overflows in areas and inertias (d^4), 1e-300 in underflows to a zero divisor:
+    refused at the boundary, naming the field, instead of a traceback deep in a calc."""
+    with pytest.raises(InputError, match="outside the range"):
+        units.parse(text, unit, "cylinder.stroke")
+    assert units.parse("0 in", "m", "f") == 0.0

@@ -109,6 +109,11 @@ def dimensionality(unit: str) -> str:
     return str(_unit(unit).dimensionality) if unit else "dimensionless"
 
 
+#: magnitudes (SI) a quantity may have, besides 0: every physical value of a servo-actuator lies
+#: far inside (leak conductances ~1e-13, bulk moduli ~1e9, stiffnesses ~1e10), while 1e300 m
+#: geometry overflows in area and inertia (d**4) and 1e-300 m underflows to a zero divisor
+SI_RANGE = (1e-30, 1e30)
+
 #: largest exponent a quantity string may raise to: pint evaluates ``**`` on unbounded integers,
 #: so '9**9**9 in' would compute a number of 370 million digits and never return
 MAX_EXPONENT = 1000.0
@@ -211,6 +216,9 @@ def _parse(value: Any, unit: str, field: str) -> float:
         out = float(q.to(target).magnitude)
     if not math.isfinite(out):
         raise InputError(field, value, "must be finite")
+    if out != 0.0 and not SI_RANGE[0] <= abs(out) <= SI_RANGE[1]:
+        raise InputError(field, value, f"is {out:.3g} in SI units, outside the range hydroservo computes with "
+                                       f"({SI_RANGE[0]:g} .. {SI_RANGE[1]:g} in magnitude, or 0)")
     return out
 
 

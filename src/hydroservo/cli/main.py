@@ -343,7 +343,7 @@ def linearize(
     from hydroservo import units as u
     from hydroservo.design import load_design
     from hydroservo.linear import linearize as lin
-    from hydroservo.linear.linearize import bandwidths, margins, step_metrics
+    from hydroservo.linear.linearize import bandwidths, margins, stability, step_metrics
 
     d = load_design(design)
     x0 = u.parse(position, "m", "--position") if position else None
@@ -351,7 +351,9 @@ def linearize(
     steps = step_metrics(lm) if loop.value == "closed" and valve.value == "open" else {}
     bw = bandwidths(lm) if not (valve.value == "closed") else {"bandwidth_3db": None, "bandwidth_90deg": None}
     mg = margins(d, x0) if loop.value == "closed" and valve.value == "open" else {"gain_margin_db": None, "phase_margin_deg": None}
-    data = {"operating_point": lm.operating_point, "states": lm.states,
+    st = stability(lm)
+    data = {"operating_point": lm.operating_point, "states": lm.states, "stable": st["stable"],
+            "unstable_poles": st["unstable_poles"], "max_real_part": st["max_real_part"],
             "poles": [[float(p.real), float(p.imag)] for p in lm.poles()],
             "modes": [{"frequency": m["frequency"], "damping": m["damping"]} for m in lm.modes()],
             **bw, "gain_margin_db": mg.get("gain_margin_db"), "phase_margin_deg": mg.get("phase_margin_deg"),
@@ -377,6 +379,11 @@ def linearize(
     for k, v in steps.items():
         if v is not None:
             out.print(f"step {k}: {v:.4g}{'' if k == 'overshoot' else ' s'}")
+    if not st["stable"]:
+        mr = st["max_real_part"]
+        err.print(f"[yellow]warning:[/] the linear model is unstable: {st['unstable_poles']} pole(s) in the right "
+                  f"half-plane{f' (largest real part {mr:.4g} 1/s)' if mr is not None else ''}; no bandwidth, "
+                  "margin or step metric is reported", highlight=False)
     ign = {k: v for k, v in lm.operating_point.items() if k.endswith("_ignored") and v}
     if ign:
         out.print(f"[dim]not in the linear model (non-smooth at rest): {', '.join(ign)}[/]")

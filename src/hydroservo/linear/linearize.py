@@ -180,22 +180,42 @@ def step_metrics(model: LinearModel, input: str = "command", output: str = "posi
             "overshoot": float(info["Overshoot"]) / 100.0, "peak_time": float(info["PeakTime"])}
 
 
+def stability(model: LinearModel) -> dict:
+    """``stable`` (every pole in the open left half-plane), ``unstable_poles`` (how many have a
+    real part above a relative 1e-9 of the largest pole magnitude: an integrator's pole at the
+    origin counts as marginal, not unstable) and ``max_real_part`` (1/s)."""
+    poles = np.linalg.eigvals(model.A)
+    if not np.all(np.isfinite(poles)):
+        return {"stable": False, "unstable_poles": int(np.sum(~np.isfinite(poles))), "max_real_part": None}
+    tol = 1e-9 * max(1.0, float(np.max(np.abs(poles))) if poles.size else 1.0)
+    n_rhp = int(np.sum(poles.real > tol))
+    return {"stable": n_rhp == 0 and bool(np.all(poles.real < tol)), "unstable_poles": n_rhp,
+            "max_real_part": float(np.max(poles.real)) if poles.size else None}
+
+
 def bandwidths(model: LinearModel, input: str = "command", output: str = "position",
                f_lo: float = 0.01, f_hi: float = 1000.0, n: int = 4000) -> dict:
-    """-3 dB and -90 degree frequencies (Hz) of a response, from a log-spaced sweep (None if not reached)."""
+    """-3 dB and -90 degree frequencies (Hz) of a response, from a log-spaced sweep, relative to
+    its value at ``f_lo``.  None where the sweep does not cross them: not reached by ``f_hi``,
+    already crossed at ``f_lo``, a response that is zero or not finite there, or an unstable model
+    (whose frequency response is not a steady state)."""
+    out = {"bandwidth_3db": None, "bandwidth_90deg": None}
+    if not stability(model)["stable"]:
+        return out
     f = np.logspace(math.log10(f_lo), math.log10(f_hi), n)
     h = model.frequency_response(f, input, output)
-    mag = np.abs(h) / max(np.abs(h[0]), 1e-300)
+    if not (np.all(np.isfinite(h)) and np.abs(h[0]) > 0.0):
+        return out
+    mag_db = 20 * np.log10(np.maximum(np.abs(h) / np.abs(h[0]), 1e-300))
     ph = np.unwrap(np.angle(h)) - np.angle(h[0])
-    out = {"bandwidth_3db": None, "bandwidth_90deg": None}
-    below = np.nonzero(20 * np.log10(mag) <= -3.0)[0]
-    if below.size:
+    below = np.nonzero(mag_db <= -3.0)[0]
+    if below.size and below[0] > 0:
         k = below[0]
-        out["bandwidth_3db"] = float(np.interp(-3.0, [20 * math.log10(mag[k]), 20 * math.log10(mag[k - 1])], [f[k], f[k - 1]])) if k else float(f[0])
+        out["bandwidth_3db"] = float(np.interp(-3.0, [mag_db[k], mag_db[k - 1]], [f[k], f[k - 1]]))
     lag = np.nonzero(ph <= -math.pi / 2)[0]
-    if lag.size:
+    if lag.size and lag[0] > 0:
         k = lag[0]
-        out["bandwidth_90deg"] = float(np.interp(-math.pi / 2, [ph[k], ph[k - 1]], [f[k], f[k - 1]])) if k else float(f[0])
+        out["bandwidth_90deg"] = float(np.interp(-math.pi / 2, [ph[k], ph[k - 1]], [f[k], f[k - 1]]))
     return out
 
 
@@ -229,14 +249,22 @@ def margins(design: Design, position: float | None = None, channel: Channel | No
     ``phase_margin_deg`` is taken at the first (lowest) gain crossover, the loop's
     bandwidth; a lightly damped hydraulic resonance that lifts the loop gain above 0 dB
     again gives further crossovers, and ``min_phase_margin_deg`` is the worst of them.
+    ``closed_loop_stable`` and ``unstable_poles`` come from the closed loop's own poles (the
+    linearised simulator); for an unstable loop every margin is None.
     """
     import control
 
-    sys_l, _ = loop_transfer(design, position, channel)
+    ch = (channel or Channel.from_design(design)).copy()
+    closed = stability(linearize(design, position, valve="open", loop="closed", channel=ch))
+    out = {"gain_margin_db": None, "phase_margin_deg": None, "min_phase_margin_deg": None,
+           "phase_crossover_hz": None, "gain_crossover_hz": None, "gain_crossovers": 0,
+           "closed_loop_stable": closed["stable"], "unstable_poles": closed["unstable_poles"]}
+    if not closed["stable"]:
+        return out  # the margins of a loop that is not stable are not margins
+    sys_l, _ = loop_transfer(design, position, ch)
     gm, pm, _sm, wpc, wgc, _ws = control.stability_margins(sys_l, returnall=True)
     gm, pm, wpc, wgc = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (gm, pm, wpc, wgc))
-    out = {"gain_margin_db": None, "phase_margin_deg": None, "min_phase_margin_deg": None,
-           "phase_crossover_hz": None, "gain_crossover_hz": None, "gain_crossovers": int(np.sum(np.isfinite(wgc)))}
+    out["gain_crossovers"] = int(np.sum(np.isfinite(wgc)))
     w_first = 0.0
     ok_p = np.isfinite(pm) & np.isfinite(wgc)
     if ok_p.any():

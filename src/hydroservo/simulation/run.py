@@ -267,6 +267,7 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
         y_n, _ = newton_polish(derivs, jacobian, y, unknown, resid, scale_u, scale_r)
     y = y_n
     if hold:
+        _check_held(ch, x0, y, _scaled_residual(derivs, y, resid, scale_r))
         # controller memory at rest: lead output = its input, hysteresis output = the current
         aux = np.empty(L.N_AUX)
         d = np.empty(L.N_STATES)
@@ -275,6 +276,35 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
         y[L.Y_LEAD] = i_frac
         y[L.Y_HYST] = i_frac
     return y
+
+
+class EquilibriumError(HydroservoError):
+    """The position loop cannot hold the load at rest where the run is asked to start."""
+
+
+#: a held state is accepted up to this scaled residual (the Newton target is EQUILIBRIUM_RESIDUAL;
+#: a lap or an orifice kink may stop it short by a few orders without the state being wrong)
+HELD_RESIDUAL = 1e-6
+
+
+def _check_held(ch: Channel, x0: float, y: np.ndarray, residual: float) -> None:
+    """A held initial state must be at rest where asked: the residual small, the piston between
+    its stops near x0 (within 1 % of the stroke: the loop's error that opens the valve for the
+    leakage and the load), the spool inside its travel.  Otherwise the run would start at a
+    stop or elsewhere and report it as a result."""
+    stroke = ch.get("stroke")
+    x, xv = float(y[L.Y_X]), float(y[L.Y_XV])
+    why = None
+    if not (residual < HELD_RESIDUAL and np.all(np.isfinite(y))):
+        why = f"the rates do not vanish (scaled residual {residual:.3g})"
+    elif not 0.0 <= x <= stroke or abs(x - x0) > 0.01 * stroke:
+        why = f"the piston settles at {x:.6g} m, not at {x0:.6g} m"
+    elif abs(xv) >= 1.0:
+        why = f"it needs the spool at its travel limit ({xv:+.3g} of full stroke)"
+    if why:
+        raise EquilibriumError(
+            f"no equilibrium at x = {x0:.6g} m: the position loop cannot hold the load there, {why}; check the "
+            f"supply against the return pressure, the valve rating against the load and leakage, and the stroke")
 
 
 def solver_inputs(ch: Channel, y0: np.ndarray, bookkeeping: bool = False) -> tuple[np.ndarray, np.ndarray]:

@@ -108,8 +108,20 @@ def scenario(name: str, doc: str, params: list[Param], duration: Callable[[dict]
 def output_grid(t_end: float, rate: float) -> np.ndarray:
     """Output times 0 .. t_end at ``rate`` samples per second (at least the two ends); shared by
     the channel and platform scenarios."""
+    rows = t_end * rate + 1
+    if rows > MAX_OUTPUT_ROWS:
+        need = rows * BYTES_PER_ROW / 2**30
+        raise InputError("rate", rate, f"x the simulated time {t_end:.4g} s asks for {rows:.3g} output samples "
+                                       f"(about {need:.3g} GiB); at most {MAX_OUTPUT_ROWS:.0e}: lower the rate or "
+                                       f"the duration")
     n = int(round(t_end * rate)) + 1
     return np.linspace(0.0, t_end, max(n, 2))
+
+
+#: output samples a run may ask for, and the memory one sample takes (states and diagnostics of a
+#: channel, float64; a platform row is larger, about 8x): refused before anything is allocated
+MAX_OUTPUT_ROWS = 1e7
+BYTES_PER_ROW = 8 * (L.N_STATES + L.N_AUX + 1)
 
 
 def _position(ch: Channel, value: float | None) -> float:

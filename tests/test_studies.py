@@ -272,3 +272,57 @@ def test_two_runs_on_one_client_keep_their_tasks(tmp_path):
     o = read_table(tmp_path / "o.parquet").to_pylist()
     assert all(r["column.safety_factor"] is not None and r["column.safety_factor"] > 1 for r in o)
     assert [r["point_id"] for r in rows] == [point_id(p) for p in s.points()] and all(r["status"] == "ok" for r in rows)
+
+
+def test_dask_run_survives_losing_every_worker_at_once(tmp_path):
+    """Both workers killed together take the scattered payload with them: the client scatters it
+    again and resubmits the lost points (never writing an infrastructure failure as a result), so
+    every point is evaluated exactly once and none is recorded as an error."""
+    from distributed import Client
+
+    from hydroservo.studies import local_cluster
+
+    n = 40
+    s = load_study(_study(tmp_path, RANDOM.format(n=n)))
+    out = tmp_path / "r.parquet"
+    killed: list[int] = []
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        pids = list(client.run(os.getpid).values())
+
+        def progress(done, todo, _client):
+            if done == 4 and not killed:
+                for pid in pids:
+                    os.kill(pid, signal.SIGKILL)
+                killed.extend(pids)
+
+        summary = run_study(s, str(out), client=client, chunk_size=7, progress=progress)
+    assert len(killed) == 2
+    assert summary.evaluated == n and summary.failed == 0 and summary.lost == 0 and summary.resubmitted > 0
+    t = read_table(out).to_pylist()
+    assert sorted(r["point_id"] for r in t) == sorted(point_id(p) for p in s.points())  # exactly once
+    assert all(r["status"] == "ok" for r in t)
+
+
+def test_local_cluster_scratch_folder_is_its_own_and_removed():
+    from pathlib import Path
+
+    from hydroservo.studies import local_cluster
+
+    with local_cluster(1) as cluster:
+        scratch = Path(cluster._hydroservo_scratch.name)
+        assert scratch.is_dir() and scratch.name.startswith("hydroservo-dask-")
+    assert not scratch.exists()
+
+
+@pytest.mark.parametrize("sql", ["COPY results TO '{tmp}/leak.csv'", "SELECT * FROM read_csv('/etc/passwd')",
+                                 "SET enable_external_access = true", "ATTACH '{tmp}/x.db'"])
+def test_study_query_reads_only_the_results(tmp_path, sql):
+    from hydroservo.errors import InputError
+
+    p = _study(tmp_path, 'outputs = ["performance.max_velocity"]\n[[parameters]]\nfield = "cylinder.bore"\nvalues = ["3 in", "3.5 in"]\n')
+    out = tmp_path / "q.parquet"
+    run_study(load_study(p), str(out), workers=1)
+    assert query(out, "SELECT count(*) FROM results")[1][0][0] == 2
+    with pytest.raises(InputError, match="DuckDB"):
+        query(out, sql.format(tmp=tmp_path))
+    assert not (tmp_path / "leak.csv").exists() and not (tmp_path / "x.db").exists()

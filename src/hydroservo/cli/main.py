@@ -738,11 +738,17 @@ def study_run(
     data = summary.to_json()
     if as_json:
         _print_json(data)
+        if data["lost"]:
+            raise typer.Exit(1)  # the study is incomplete: a rerun evaluates the rest
         return
     out.print(f"{s.name}: {data['total']} points, {data['skipped']} already done, {data['evaluated']} evaluated "
               f"({data['ok']} ok, {data['failed']} failed) in {data['wall_time']:.1f} s on {data['workers']} workers -> {output}")
     for pid, msg in data["errors"].items():
         out.print(f"  [red]{pid}[/]: {escape(msg.splitlines()[-1])}", highlight=False)
+    if data["lost"]:
+        err.print(f"[yellow]warning:[/] {data['lost']} point(s) not evaluated: the workers were lost "
+                  f"repeatedly; run the same command again to evaluate them", highlight=False)
+        raise typer.Exit(1)
 
 
 @study_app.command("optimize")

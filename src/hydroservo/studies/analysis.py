@@ -12,7 +12,8 @@ from hydroservo.studies.store import part_files, read_metadata, read_table
 
 
 def query(results: str | Path, sql: str) -> tuple[list[str], list[tuple]]:
-    """Run ``sql`` with the results available as the table ``results`` (DuckDB)."""
+    """Run ``sql`` with the results available as the table ``results`` (DuckDB, in memory, with
+    external access switched off and the configuration locked: a query reads only the results)."""
     import duckdb
 
     files = part_files(results)
@@ -21,7 +22,11 @@ def query(results: str | Path, sql: str) -> tuple[list[str], list[tuple]]:
     con = duckdb.connect(":memory:")
     try:
         lst = ", ".join("'" + str(f).replace("'", "''") + "'" for f in files)
-        con.execute(f"CREATE VIEW results AS SELECT * FROM read_parquet([{lst}], union_by_name=true)")
+        con.execute(f"CREATE TABLE results AS SELECT * FROM read_parquet([{lst}], union_by_name=true)")
+        # the user's SQL sees the results and nothing else: no file read or written (COPY ... TO,
+        # read_csv(...), ATTACH), no extension loaded, and no setting changed back
+        con.execute("SET enable_external_access = false")
+        con.execute("SET lock_configuration = true")
         cur = con.execute(sql)
         cols = [d[0] for d in cur.description] if cur.description else []
         return cols, cur.fetchall()

@@ -6,6 +6,14 @@ the output are skipped; each task is keyed by its point id, so the scheduler run
 a task again on another worker when its worker dies (distributed's
 ``allowed-failures``), and the client writes each id once.
 
+A point's own failure (invalid geometry, a solver failure) is a result: ``evaluate_point``
+returns it as a row with status "error".  An exception out of the future is the
+infrastructure's (a worker killed past ``allowed-failures``, every worker lost at once and
+the scattered payload with them, a cancelled task): it is never written.  The client
+scatters the payload again if it was lost and resubmits the point under a new key, up to
+:data:`MAX_ATTEMPTS` times; a point still lost then is left out of the output (the summary's
+``lost``), so the next run of the same study evaluates it.
+
 Several runs on one client: each run's keys are its own.  The payload is scattered
 with ``hash=False`` (a fresh key, not one derived from the data) and every task key
 carries a per-run token.  With data-derived keys a second run of the same study
@@ -29,6 +37,10 @@ from hydroservo.studies.spec import Study, point_id
 from hydroservo.studies.store import ResultWriter, finished_ids
 
 
+#: submissions of one point before the client gives up on the infrastructure for this run
+MAX_ATTEMPTS = 4
+
+
 @dataclass
 class RunSummary:
     output: str
@@ -37,6 +49,8 @@ class RunSummary:
     evaluated: int = 0
     ok: int = 0
     failed: int = 0
+    lost: int = 0  # points the infrastructure lost MAX_ATTEMPTS times: not written, evaluated by the next run
+    resubmitted: int = 0
     wall_time: float = 0.0
     workers: int = 0
     scheduler: str = ""
@@ -44,18 +58,34 @@ class RunSummary:
 
     def to_json(self) -> dict:
         return {"output": self.output, "total": self.total, "skipped": self.skipped, "evaluated": self.evaluated,
-                "ok": self.ok, "failed": self.failed, "wall_time": self.wall_time, "workers": self.workers,
+                "ok": self.ok, "failed": self.failed, "lost": self.lost, "resubmitted": self.resubmitted, "wall_time": self.wall_time, "workers": self.workers,
                 "scheduler": self.scheduler, "points_per_second": self.evaluated / self.wall_time if self.wall_time else None,
                 "errors": self.errors}
 
 
 def local_cluster(workers: int | None = None):
     """A LocalCluster of worker processes (one thread each) on loopback TCP only."""
+    import tempfile
+
     from distributed import LocalCluster
 
     n = workers or os.cpu_count() or 1
-    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
-                        dashboard_address=None, silence_logs=50)
+    # the workers' scratch space in a folder of this cluster's own (Dask's default is one fixed
+    # folder in the shared temporary directory), removed with the cluster
+    scratch = tempfile.TemporaryDirectory(prefix="hydroservo-dask-")
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
+                           dashboard_address=None, silence_logs=50, local_directory=scratch.name)
+    cluster._hydroservo_scratch = scratch  # lives as long as the cluster; cleaned up when it is collected
+    close = cluster.close
+
+    def close_and_clean(*args, **kwargs):
+        try:
+            return close(*args, **kwargs)
+        finally:
+            scratch.cleanup()
+
+    cluster.close = close_and_clean
+    return cluster
 
 
 class StudyClient:
@@ -120,16 +150,32 @@ def _run(study, client, todo, writer, summary, chunk_size, flush_seconds, progre
     t0 = time.perf_counter()
     futures = {client.submit(evaluate_point, pl, p, pid, key=f"hydroservo-point-{run_token}-{pid}"): (pid, p)
                for pid, p in todo}
+    attempts = {pid: 1 for pid, _ in todo}
     buf: list[dict] = []
     written: set[str] = set()
     last_flush = time.monotonic()
+    stream = as_completed(futures)
     try:
-        for fut in as_completed(futures):
-            pid, p = futures[fut]
+        for fut in stream:
+            pid, p = futures.pop(fut)
             try:
                 row = fut.result()
-            except Exception as exc:  # noqa: BLE001 - e.g. KilledWorker after repeated worker deaths
-                row = {"point_id": pid, **p, "status": "error", "error": f"{type(exc).__name__}: {exc}"}
+            except Exception as exc:  # noqa: BLE001 - the infrastructure's, not the point's (module docstring)
+                fut.release()
+                if attempts[pid] >= MAX_ATTEMPTS:
+                    summary.lost += 1
+                    if len(summary.errors) < 10:
+                        summary.errors[pid] = f"not evaluated (workers lost {MAX_ATTEMPTS} times): {type(exc).__name__}: {exc}"
+                    continue
+                attempts[pid] += 1
+                summary.resubmitted += 1
+                if pl.status != "finished":  # the payload was lost with the workers that held it
+                    pl.release()
+                    [pl] = client.scatter([payload(study)], broadcast=True, hash=False)
+                nf = client.submit(evaluate_point, pl, p, pid, key=f"hydroservo-point-{run_token}-{pid}-{attempts[pid]}")
+                futures[nf] = (pid, p)
+                stream.add(nf)
+                continue
             if row["point_id"] in written:
                 continue
             written.add(row["point_id"])

@@ -382,3 +382,54 @@ def test_renders_in_headless_chromium(report, tmp_path):
     pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf.read_bytes()))
     assert pages >= 10  # one page at least per section (print stylesheet breaks before each)
     print(f"screenshot: {shot}; pdf: {pdf} ({pages} pages)")
+
+
+def test_report_refuses_a_symlinked_folder_before_any_work(tmp_path):
+    """A figures/ folder that is a symbolic link would send the report's files outside -o."""
+    from hydroservo.errors import InputError
+    from hydroservo.report.builder import build_report
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    out = tmp_path / "report"
+    out.mkdir()
+    (out / "figures").symlink_to(elsewhere, target_is_directory=True)
+    with pytest.raises(InputError, match="symbolic link at figures"):
+        build_report(S500_PATH, out)
+    assert list(elsewhere.iterdir()) == [] and not (out / "index.html").exists()
+
+
+def test_report_files_are_written_all_or_nothing(tmp_path, monkeypatch):
+    """A failure while the files move into place (a full disk, a read-only folder) leaves no
+    staging folder and no half-written file: each file is whole or absent, the old index kept."""
+    import os
+
+    from hydroservo.errors import InputError
+    from hydroservo.report.builder import write_all
+
+    out = tmp_path / "r"
+    out.mkdir()
+    (out / "index.html").write_text("old report", encoding="utf-8")
+    files = {"figures/a.svg": "<svg/>", "data/a.csv": "x\n1\n", "index.html": "new", "results.json": "{}"}
+    real = os.replace
+    calls = []
+
+    def failing(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device", str(dst))
+        return real(src, dst)
+
+    monkeypatch.setattr(os, "replace", failing)
+    with pytest.raises(InputError, match="No space left"):
+        write_all(out, files)
+    assert (out / "index.html").read_text(encoding="utf-8") == "old report"
+    assert not (out / "data" / "a.csv").exists() and not list(out.glob(".report-*"))
+    monkeypatch.setattr(os, "replace", real)
+    write_all(out, files)
+    assert (out / "index.html").read_text(encoding="utf-8") == "new" and (out / "data" / "a.csv").is_file()
+    (out / "data" / "a.csv").unlink()
+    (out / "data").rmdir()
+    (out / "data").write_text("a file where the report needs a folder", encoding="utf-8")
+    with pytest.raises(InputError, match="has a file at data"):
+        write_all(out, files)

@@ -803,3 +803,21 @@ def test_scipy_reference_reports_where_it_failed():
     assert 1.0 <= t_stop < 1.0 + 1e-4
     assert r.y[1, 0] == pytest.approx(2.0, rel=1e-5)  # y(0.5) = 1 / (1 - 0.5)
     assert np.isnan(r.y[3:, 0]).all()
+
+
+def test_cache_guard_clears_kernels_when_any_compiled_source_changes(tmp_path):
+    """numba checks a cached function against its own file only; the kernels inline across
+    modules, so an edit of layout.py must drop the platform's cached code too."""
+    from hydroservo.simulation.cache_guard import PACKAGES, STAMP, ensure_consistent_cache
+
+    for pkg in PACKAGES:
+        (tmp_path / pkg / "__pycache__").mkdir(parents=True)
+        (tmp_path / pkg / "mod.py").write_text("x = 1\n")
+    nbi = tmp_path / "platform" / "__pycache__" / "dynamics_model.rhs-1.py311.nbi"
+    nbi.write_bytes(b"index")
+    assert ensure_consistent_cache(tmp_path) is True  # no stamp yet: cleared, stamp written
+    assert not nbi.exists() and (tmp_path / "simulation" / "__pycache__" / STAMP).is_file()
+    nbi.write_bytes(b"index")
+    assert ensure_consistent_cache(tmp_path) is False and nbi.exists()  # unchanged sources: kept
+    (tmp_path / "simulation" / "mod.py").write_text("x = 2\n")  # e.g. a new parameter in layout
+    assert ensure_consistent_cache(tmp_path) is True and not nbi.exists()

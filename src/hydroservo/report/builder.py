@@ -117,6 +117,7 @@ def build_report(design, outdir: str | Path, units: str = "both", *, design_path
     out = Path(outdir)
     if out.exists() and not out.is_dir():
         raise InputError("-o", str(out), "must be a directory (it is an existing file)")
+    check_targets(out, [Path("figures"), Path("data")], ["index.html", "results.json"])  # before any work
     timings: dict[str, float] = {}
 
     def done(step: str, t0: float) -> None:
@@ -184,17 +185,14 @@ def build_report(design, outdir: str | Path, units: str = "both", *, design_path
                  f"results in results.json.</footer>")
     html_text = page(f"{design.title} — engineering report", head, toc_html, join(body), footer)
 
-    (out / "figures").mkdir(parents=True, exist_ok=True)
-    (out / "data").mkdir(parents=True, exist_ok=True)
     res = ReportResult(out, out / "index.html", timings=timings)
+    files: dict[str, str] = {}  # path inside -o -> text
     for f in figs:
-        p = out / "figures" / f"{f.id}.svg"
-        p.write_text('<?xml version="1.0" encoding="utf-8" standalone="no"?>\n' + f.svg + "\n", encoding="utf-8")
-        res.figures.append(p)
-        c = out / "data" / f"{f.id}.csv"
-        c.write_text(f.csv_text(), encoding="utf-8")
-        res.data.append(c)
-    res.index.write_text(html_text, encoding="utf-8")
+        files[f"figures/{f.id}.svg"] = '<?xml version="1.0" encoding="utf-8" standalone="no"?>\n' + f.svg + "\n"
+        files[f"data/{f.id}.csv"] = f.csv_text()
+        res.figures.append(out / "figures" / f"{f.id}.svg")
+        res.data.append(out / "data" / f"{f.id}.csv")
+    files["index.html"] = html_text
     failed = a.failed_requirements()
     res.failed_requirements = [r.name for r in failed]
     res.warnings = list(dict.fromkeys([*a.warnings, *ctx.warnings]))
@@ -217,6 +215,56 @@ def build_report(design, outdir: str | Path, units: str = "both", *, design_path
                                 for p in f.points]} for f in figs],
     }
     res.results_json = out / "results.json"
-    res.results_json.write_text(json.dumps(_clean(payload), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    files["results.json"] = json.dumps(_clean(payload), indent=2, allow_nan=False) + "\n"
+    write_all(out, files)
     done("write", t0)
     return res
+
+
+def write_all(out: Path, files: dict[str, str]) -> None:
+    """Write ``files`` (relative path -> text) into the folder ``out``, all or nothing.
+
+    Every target is checked first: none may be, or lie under, a symbolic link (a report writes
+    only inside its folder), and every folder must be writable.  The files are then written to
+    a staging folder inside ``out`` and moved into place; a failure at any point removes the
+    staging folder and leaves ``out`` as it was (files already moved in stay complete: each
+    move replaces one file whole).  Raises InputError naming ``-o`` and the path."""
+    import os
+    import shutil
+    import tempfile
+
+    folders = sorted({Path(rel).parent for rel in files} - {Path(".")})
+    check_targets(out, folders, list(files))
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".report-", dir=out))
+    try:
+        for rel, text in files.items():
+            (stage / rel).parent.mkdir(parents=True, exist_ok=True)
+            (stage / rel).write_text(text, encoding="utf-8")
+        for d in folders:
+            (out / d).mkdir(parents=True, exist_ok=True)
+        for rel in files:
+            os.replace(stage / rel, out / rel)
+    except OSError as exc:
+        raise InputError("-o", str(out), f"cannot be written: {exc.strerror or exc} ({exc.filename or ''})") from None
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def check_targets(out: Path, folders: list[Path], names: list[str]) -> None:
+    """The checks of :func:`write_all`, also run before any work (:func:`build_report`)."""
+    import os
+
+    if out.is_symlink():
+        raise InputError("-o", str(out), "is a symbolic link; give the report folder itself")
+    for rel in [*map(str, folders), *names]:
+        target = out / rel
+        if target.is_symlink():
+            raise InputError("-o", str(out), f"holds a symbolic link at {rel}; the report writes only inside its folder")
+        if target.exists() and target.is_dir() != (Path(rel) in folders):
+            raise InputError("-o", str(out), f"has a {'folder' if target.is_dir() else 'file'} at {rel} where the "
+                                               f"report writes a {'file' if target.is_dir() else 'folder'}")
+    for d in [Path("."), *folders]:
+        target = out / d
+        if target.exists() and not os.access(target, os.W_OK | os.X_OK):
+            raise InputError("-o", str(out), f"cannot be written: {d if str(d) != '.' else 'the folder'} is read-only")

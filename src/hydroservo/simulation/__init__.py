@@ -4,7 +4,11 @@ See docs/solver.md.  Importing this package is cheap; the compiled kernel is
 loaded from numba's cache on the first :func:`solve` call.
 """
 
-from .solver import (
+from .cache_guard import ensure_consistent_cache
+
+ensure_consistent_cache()  # before any compiled kernel is loaded from numba's cache
+
+from .solver import (  # noqa: E402
     MAX_STEPS,
     NON_FINITE,
     OK,

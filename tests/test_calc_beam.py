@@ -256,3 +256,25 @@ def test_series500_design_calc_shows_the_beam_section():
     # the single pinned actuator's first mode band must overlap it (values reported in docs/physics/beam-modes.md)
     assert lo < 48.0 and hi > 14.0
     assert q["column.safety_factor"].value > 4.0
+
+
+def test_rod_load_above_the_critical_load_fails_the_requirement_not_the_analysis(tmp_path):
+    """A rod load beyond the stepped column's elastic critical load (200 kN on the Series 500) is a
+    buckled column: the analysis still runs, the column's safety factor (critical / load, < 1)
+    fails its requirement, and the undefined crookedness response is left out with a warning."""
+    from hydroservo.analysis import analyse
+    from hydroservo.design import load_design
+
+    from conftest import S500_PATH
+
+    p = tmp_path / "heavy.toml"
+    p.write_text(S500_PATH.read_text(encoding="utf-8").replace('max_rod_load = "6400 lbf"', 'max_rod_load = "200000 lbf"'),
+                 encoding="utf-8")
+    a = analyse(load_design(p))
+    q = a.quantities
+    assert q["column.elastic_critical_load"].value < 200000 * LBF
+    assert q["column.safety_factor"].value == pytest.approx(q["column.critical_load"].value / (200000 * LBF), rel=1e-12)
+    assert "column.amplification" not in q and "column.max_deflection" not in q
+    failed = {r.name for r in a.failed_requirements()}
+    assert "min_safety_factor:column.safety_factor" in failed
+    assert any("the column buckles" in w for w in a.warnings)

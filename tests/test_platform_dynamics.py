@@ -281,3 +281,15 @@ def test_dfdt_matches_a_time_difference_of_the_rhs(model):
         scale = np.max(np.abs(fd)) + 1e-30
         assert np.max(np.abs(ft - fd)) / scale < 1e-4
         assert np.all(ft[:12] == 0.0)
+
+
+@pytest.mark.parametrize("scenario, sets", [("heave-sine", ["amplitude=100 in"]),
+                                            ("step", ["axis=pitch", "amplitude=80 deg"]),
+                                            ("chirp", ["amplitude=60 in"])])
+def test_platform_commands_beyond_the_legs_stroke_are_refused(scenario, sets):
+    argv = CLI + ["platform", "simulate", str(S500_PLATFORM), "-s", scenario]
+    for s in sets:
+        argv += ["--set", s]
+    r = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "beyond their stroke" in " ".join(r.stderr.split())

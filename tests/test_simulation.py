@@ -490,3 +490,13 @@ def test_output_grids_beyond_memory_are_refused_before_allocating(sets):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     err = " ".join(r.stderr.split())  # the console wraps long lines
     assert "GiB" in err and "output samples" in err
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--set", "amplitude=1 mm", "--set", "amplitude=2 mm"], "a second time"),
+    (["--duration", ""], "is empty"),
+])
+def test_repeated_set_and_empty_duration_are_errors(extra, message):
+    r = subprocess.run(CLI + ["simulate", str(IND), "--scenario", "step", *extra], capture_output=True, text=True)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert message in " ".join(r.stderr.split())

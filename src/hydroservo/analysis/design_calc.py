@@ -36,6 +36,8 @@ def _section(key: str, title: str, calc_name: str, inputs: dict, *, prefix: str 
         if only is not None and not only(o.name):
             continue
         v = out[o.name]
+        if v is None:  # not defined for these inputs (e.g. the crookedness response of a buckled column)
+            continue
         if skip_lists and isinstance(v, (list, tuple)):
             continue
         name = o.name if prefix is None else f"{prefix}.{o.name.split('.', 1)[1]}"
@@ -201,6 +203,11 @@ def beam_sections(d: Design, x: Derived) -> list[SectionResult]:
         rod_end_line_volume=c.line_volume_rod + c.dead_volume_rod, load_mass=x.load_mass), skip_lists=False)
     sec = _merge("Actuator as a stepped beam: column buckling with crookedness, lateral and axial modes "
                  "(seed 000 §2.2.2, §2.3.2)", "beam", [col, modes])
+    q = {it.name: it.value for it in col.items}
+    if "column.amplification" not in q:
+        sec.warnings.append(f"stepped column: the rod load {rod_load:.4g} N is at or above the elastic critical load "
+                            f"{q['column.elastic_critical_load']:.4g} N: the column buckles (no crookedness response; "
+                            f"safety factor {q['column.safety_factor']:.3g})")
     return [sec]
 
 

@@ -611,9 +611,10 @@ def stepped_column(pin_length, tube_length, rod_length, tube_outside_diameter, b
     if f_cr <= 0:
         raise CalculationError(f"stepped_column: non-positive critical load {f_cr} N")
     xp = pin_length - rod_length
-    if load >= p_cr:
-        raise CalculationError(f"stepped_column: load {load:.6g} N at or above the elastic critical load {p_cr:.6g} N")
-    if initial_deflection > 0:
+    buckled = load >= p_cr  # no equilibrium with the crookedness: the column has buckled
+    if buckled:
+        wm = mt = mr = amp = None
+    elif initial_deflection > 0:
         xi = 0.5 * (xp + tube_length)  # kink at mid-overlap (between the two bearings)
         shape = kinked_initial_shape(model, xi, initial_deflection)
         _, wmax, mmax = crookedness_response(model, load, shape)
@@ -623,7 +624,7 @@ def stepped_column(pin_length, tube_length, rod_length, tube_outside_diameter, b
         wm = mt = mr = 0.0
         amp = 1.0
     z_r = tube_section_modulus(rod_outside_diameter, rod_inside_diameter)
-    s_rod = load / a_r + mr / z_r
+    s_rod = load / a_r + mr / z_r if not buckled else None
     return {
         "column.piston_position": xp,
         "column.bearing_overlap": tube_length - xp,
@@ -634,14 +635,14 @@ def stepped_column(pin_length, tube_length, rod_length, tube_outside_diameter, b
         "column.critical_load": f_cr,
         "column.safety_factor": f_cr / load,
         "column.amplification": amp,
-        "column.amplification_sine": 1.0 / (1.0 - load / p_cr),
+        "column.amplification_sine": 1.0 / (1.0 - load / p_cr) if not buckled else None,
         "column.max_deflection": wm,
-        "column.max_bending_moment": max(mt, mr),
+        "column.max_bending_moment": max(mt, mr) if not buckled else None,
         "column.tube_bending_moment": mt,
-        "column.tube_bending_stress": mt / tube_section_modulus(tube_outside_diameter, bore),
+        "column.tube_bending_stress": mt / tube_section_modulus(tube_outside_diameter, bore) if not buckled else None,
         "column.rod_bending_moment": mr,
         "column.rod_combined_stress": s_rod,
-        "column.rod_safety_factor_yield": rod_yield_strength / s_rod,
+        "column.rod_safety_factor_yield": rod_yield_strength / s_rod if not buckled else None,
     }
 
 

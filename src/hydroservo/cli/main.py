@@ -160,7 +160,12 @@ def _parse_sets(items: list[str] | None) -> dict[str, str]:
 
             raise InputError("--set", item, "must look like name=value, e.g. --set amplitude='2 in'")
         k, v = item.split("=", 1)
-        out[k.strip()] = v.strip()
+        k = k.strip()
+        if k in out:
+            from hydroservo.errors import InputError
+
+            raise InputError("--set", item, f"sets {k} a second time (first {k}={out[k]}); give each parameter once")
+        out[k] = v.strip()
     return out
 
 
@@ -210,7 +215,7 @@ def simulate(
     from hydroservo.simulation.scenarios import simulate as run_scenario
 
     d = load_design(design)
-    dur = u.parse(duration, "s", "--duration") if duration else None
+    dur = u.parse(duration, "s", "--duration") if duration is not None else None
     if scenario == "valve-steps":  # the seed 002 direct-drive servovalve model, not the channel
         _valve_steps(d, _parse_sets(sets), as_json)
         return
@@ -1075,7 +1080,7 @@ def platform_simulate(
     from hydroservo.platform.scenarios import simulate_platform
 
     p = load_platform(platform_file)
-    dur = u.parse(duration, "s", "--duration") if duration else None
+    dur = u.parse(duration, "s", "--duration") if duration is not None else None
     try:
         with err.status(f"simulating {scenario} ...", spinner="dots"):
             r = simulate_platform(p, scenario, _parse_sets(sets), duration=dur, rtol=rtol, method=method)

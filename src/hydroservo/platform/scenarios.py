@@ -40,6 +40,21 @@ def axis_amplitude(axis: int, text: str, field: str = "amplitude") -> float:
     return units.parse(text, "m" if axis < 3 else "rad", field)
 
 
+def check_reach(model: PlatformModel, poses, text: str, field: str = "amplitude") -> None:
+    """Every pose a command visits must keep every leg within its stroke (inverse kinematics
+    against the legs' length range), as the channel's scenarios keep the piston within its
+    stroke: otherwise the run drives jacks into their stops and reports that as a response."""
+    pl = model.platform
+    for q in poses:
+        lengths = K.inverse(pl, np.asarray(q, float))
+        lo, hi = float(np.min(lengths)), float(np.max(lengths))
+        if lo < pl.length_min - 1e-9 or hi > pl.length_max + 1e-9:
+            raise InputError(field, text, f"drives the legs beyond their stroke: the pose needs leg lengths "
+                                          f"{units.format_quantity(lo, 'm')} .. {units.format_quantity(hi, 'm')}, the legs "
+                                          f"reach {units.format_quantity(pl.length_min, 'm')} .. "
+                                          f"{units.format_quantity(pl.length_max, 'm')}")
+
+
 @dataclass
 class PlatformSetup:
     model: PlatformModel
@@ -161,6 +176,7 @@ def _step(model, a, opts):
     q0 = np.zeros(6)
     d = np.zeros(6)
     d[ax] = amp
+    check_reach(model, [q0 + d], a["amplitude"], "step.amplitude")
     model.step(q0, d, a["start"])
     return _setup(model, q0, opts, a["rate"], tstops=[a["start"]], axis=ax, amplitude=amp, start=a["start"])
 
@@ -182,6 +198,7 @@ def _sine(model, a, opts):
         raise InputError("sine.frequency", a["frequency"], "must be positive")
     d = np.zeros(6)
     d[ax] = amp
+    check_reach(model, [d, -d], a["amplitude"], "sine.amplitude")
     fade = 1.0 / a["frequency"]
     model.sine(np.zeros(6), d, a["frequency"], fade=fade)
     return _setup(model, np.zeros(6), opts, a["rate"], axis=ax, frequency=a["frequency"],
@@ -208,6 +225,7 @@ def _chirp(model, a, opts):
     ax = axis_index(a["axis"])
     d = np.zeros(6)
     d[ax] = axis_amplitude(ax, a["amplitude"])
+    check_reach(model, [d, -d], a["amplitude"], "chirp.amplitude")
     model.chirp(np.zeros(6), d, a["f0"], a["f1"], opts["duration"])
     return _setup(model, np.zeros(6), opts, a["rate"])
 

@@ -560,7 +560,11 @@ def fig_stepped_column(ctx: Context) -> F.Figure:
     if crit is not None and n_req:
         ax.axvline(Fd(crit / n_req), color="#d62728", ls=":", lw=0.9,
                    label=f"critical load / required safety factor {n_req:g}")
-    F.mark(ax, Fd(rod_load), v("column.amplification"), label="design: maximum rod load")
+    a_design = v("column.amplification")  # None: the rod load is at or above P_cr, the column buckles
+    if a_design is not None:
+        F.mark(ax, Fd(rod_load), a_design, label="design: maximum rod load")
+    else:
+        ax.axvline(Fd(rod_load), color="#d62728", lw=1.2, label="design: maximum rod load (column buckles)")
     ax.set_ylim(1.0, min(12.0, float(np.max(amp)) * 1.05))
     ax.set_xlabel(Fd.label("compressive load between the pins"))
     ax.set_ylabel("deflection amplification w_max / e0 [-]")
@@ -568,12 +572,14 @@ def fig_stepped_column(ctx: Context) -> F.Figure:
     _legend(ax, fontsize=7)
     ser = [_series("stepped-column amplification", "load", "N", loads, amplification=("", amp),
                    amplification_sine=("", amp_sine))]
-    pts = [_pt("design", load=(rod_load, "N"), amplification=(v("column.amplification"), ""))]
+    pts = [_pt("design", load=(rod_load, "N"), amplification=(a_design, ""))] if a_design is not None else []
     cap = (f"Stepped-column buckling with initial crookedness (seed 000 §2.2.2), fully extended "
            f"({fmt(c.pivot_length_max, 'm', None, ctx.system)} between the pins, initial offset e0 = "
            f"{fmt(e0, 'm', None, ctx.system)}): largest lateral deflection over e0 versus the compressive load "
-           f"({F.unit_label(Fd.unit)}); elastic critical load {fmt(p_cr, 'N', None, ctx.system)}, amplification "
-           f"{v('column.amplification'):.3g} at the design's rod load, safety factor {v('column.safety_factor'):.3g}.")
+           f"({F.unit_label(Fd.unit)}); elastic critical load {fmt(p_cr, 'N', None, ctx.system)}, "
+           + (f"amplification {a_design:.3g} at the design's rod load" if a_design is not None
+              else "the design's rod load is at or above it: the column buckles")
+           + f", safety factor {v('column.safety_factor'):.3g}.")
     return F.finish(fig, "fig-stepped-column", cap, ser, pts)
 
 

@@ -267,7 +267,7 @@ def _reversal_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
     near &= settled
     return {
         "peak_spurious_acceleration": float(np.max(np.abs(spurious[near]))) if near.any() else None,
-        "rms_spurious_acceleration": float(np.sqrt(np.mean(spurious[settled] ** 2))),
+        "rms_spurious_acceleration": float(np.sqrt(np.mean(spurious[settled] ** 2))) if settled.any() else None,
     }
 
 

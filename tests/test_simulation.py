@@ -500,3 +500,18 @@ def test_repeated_set_and_empty_duration_are_errors(extra, message):
     r = subprocess.run(CLI + ["simulate", str(IND), "--scenario", "step", *extra], capture_output=True, text=True)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert message in " ".join(r.stderr.split())
+
+
+def test_results_outside_the_sampling_or_the_model_warn():
+    """Too few samples per period of the command, and pressures below vacuum with the cavitation
+    floor switched off, are said in the run's warnings (and in --json)."""
+    d = load_design(IND)
+    r = simulate(d, "sine", {"frequency": "400 Hz", "rate": "1000 Hz", "cycles": "2"})
+    assert any("samples per period" in w for w in r.warnings)
+    ok = simulate(d, "sine", {"frequency": "2 Hz", "cycles": "2"})
+    assert not any("samples per period" in w for w in ok.warnings)
+    hop = load_design(EXAMPLES.parent / "benchmarks" / "designs" / "industrial-chirp-hopsan.toml")
+    hop = hop.model_copy(update={"fluid": hop.fluid.model_copy(update={"cavitation": "none"})})
+    r = simulate(hop, "chirp", {"amplitude": "0.05 m", "f0": "0.5 Hz", "f1": "10.5 Hz", "position": "0.15 m"}, rtol=1e-5)
+    assert r.metrics["min_chamber_pressure"] < -101325.0
+    assert any("below vacuum" in w for w in r.warnings)

@@ -58,10 +58,46 @@ class Scenario:
                         method=opts.get("method", "rodas5p"))
         r.metrics = common_metrics(r, setup.closed_loop) | self.metrics(r, setup, args)
         _judge_end_stops(r, setup.channel)
+        r.warnings.extend(validity_warnings(r, setup))
         return r
 
     def convert(self, raw: dict[str, Any]) -> dict[str, Any]:
         return convert_params(self.name, self.params, raw)
+
+
+#: fewest output samples per period of the fastest commanded frequency for the metrics that
+#: read a waveform off the samples (gain and phase, peaks) to mean anything
+MIN_SAMPLES_PER_PERIOD = 10
+#: the cushion-drop energy balance must close to this fraction of the absorbed energy
+ENERGY_BALANCE_TOLERANCE = 0.01
+
+
+def validity_warnings(r: SimulationResult, setup: RunSetup) -> list[str]:
+    """Results outside what the model or the sampling supports, said in words: pressures below
+    vacuum (possible only with ``fluid.cavitation = "none"``), an energy balance that does not
+    close, a command faster than the output samples can show, or a run too short for its metrics."""
+    from hydroservo.fluids.bulk_modulus import P_ATM
+    from hydroservo.units import format_quantity
+
+    ch, m, out = setup.channel, r.metrics, []
+    if m.get("min_chamber_pressure") is not None and m["min_chamber_pressure"] < -P_ATM:
+        out.append(f"a chamber pressure reached {format_quantity(m['min_chamber_pressure'] + P_ATM, 'Pa')} absolute, "
+                   f"below vacuum: the design has no cavitation floor (fluid.cavitation = \"none\"); with \"void\" "
+                   f"the pressure stops at the cavitation pressure")
+    e = m.get("energy_balance_error")
+    if e is not None and abs(e) > ENERGY_BALANCE_TOLERANCE:
+        out.append(f"the cushion's energy balance closes only to {abs(e):.2g} of the absorbed energy (tolerance "
+                   f"{ENERGY_BALANCE_TOLERANCE:g}): raise the output rate or tighten rtol before reading the energies")
+    kind = int(ch.get("cmd_type"))
+    f_max = {L.CMD_SINE: ch.get("cmd_f0"), L.CMD_CHIRP: max(ch.get("cmd_f0"), ch.get("cmd_f1"))}.get(kind)
+    if f_max and len(setup.t_eval) > 1:
+        rate = 1.0 / float(setup.t_eval[1] - setup.t_eval[0])
+        if rate < MIN_SAMPLES_PER_PERIOD * f_max:
+            out.append(f"the command reaches {f_max:.4g} Hz but the output has {rate / f_max:.3g} samples per period "
+                       f"(at least {MIN_SAMPLES_PER_PERIOD} needed for its gain, phase and peaks): raise rate")
+    if r.n_valid < 3:
+        out.append(f"the run has {r.n_valid} output samples: its metrics describe its end points only")
+    return out
 
 
 def _judge_end_stops(r: SimulationResult, ch: Channel) -> None:

@@ -326,3 +326,17 @@ def test_study_query_reads_only_the_results(tmp_path, sql):
     with pytest.raises(InputError, match="DuckDB"):
         query(out, sql.format(tmp=tmp_path))
     assert not (tmp_path / "leak.csv").exists() and not (tmp_path / "x.db").exists()
+
+
+def test_study_list_index_beyond_the_base_design_is_refused_at_load(tmp_path):
+    from hydroservo.errors import InputError
+
+    base = BASE.read_text(encoding="utf-8")
+    (tmp_path / "base.toml").write_text(base, encoding="utf-8")
+    spec = ('[study]\ndesign = "base.toml"\nmethod = "grid"\noutputs = ["performance.max_velocity"]\n'
+            '[[parameters]]\nfield = "cushions.cap.segments.{i}.length"\nvalues = ["0.2 in", "0.3 in"]\n')
+    (tmp_path / "bad.toml").write_text(spec.format(i=5), encoding="utf-8")
+    with pytest.raises(InputError, match=r"index 5 is beyond the 3 entries of cushions.cap.segments"):
+        load_study(tmp_path / "bad.toml")
+    (tmp_path / "good.toml").write_text(spec.format(i=2), encoding="utf-8")
+    assert len(load_study(tmp_path / "good.toml").points()) == 2

@@ -208,6 +208,24 @@ def set_field(raw: dict, path: str, value: Any) -> None:
         cur[last] = value
 
 
+def _check_indices(raw: dict, path: str, where: str) -> None:
+    """Every list index in ``path`` ('cushions.cap.segments.2.length') must name an entry the base
+    design has: an index beyond the list would raise in the middle of the study, at every point."""
+    cur: Any = raw
+    done: list[str] = []
+    for part in path.split("."):
+        if isinstance(cur, list):
+            if not part.lstrip("-").isdigit() or not 0 <= int(part) < len(cur):
+                raise InputError(where, path, f"index {part} is beyond the {len(cur)} entries of {'.'.join(done)} in the "
+                                              f"base design (0 .. {len(cur) - 1})")
+            cur = cur[int(part)]
+        elif isinstance(cur, dict):
+            cur = cur.get(part)
+        else:
+            return
+        done.append(part)
+
+
 def _get_field(raw: dict, path: str) -> Any:
     cur: Any = raw
     for part in path.split("."):
@@ -234,6 +252,7 @@ def _parameter(i: int, tbl: Any, raw_design: dict) -> Parameter:
     if not isinstance(path, str) or not path:
         raise InputError(f"{where}.field", path, "must name a design-file field, e.g. 'cylinder.bore'")
     info = _field_info(path)
+    _check_indices(raw_design, path, f"{where}.field")
     meta = unit_of(info)
     ann = getattr(info, "annotation", None)
     integer = meta is None and (ann is int or int in (getattr(ann, "__args__", ()) or ()))

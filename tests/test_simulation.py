@@ -42,11 +42,21 @@ def _fd_jacobian(ch, y, t=0.3):
     return J
 
 
+def _with_power_unit(path):
+    """The design with seed 000 §2.1's power unit, one jack's share: pump flow and accumulator
+    (the supply node's rows of the Jacobian)."""
+    d = load_design(path)
+    sup = d.supply.model_copy(update={"flow": 125 * 3.785411784e-3 / 60 / 6,
+                                      "accumulator_gas_volume": 3 * 15 * 3.785411784e-3 / 6,
+                                      "accumulator_precharge": 0.55 * d.supply.pressure})
+    return d.model_copy(update={"supply": sup})
+
+
 @pytest.mark.parametrize("failed", [False, True], ids=["powered", "power-failure"])
-@pytest.mark.parametrize("path", [S500, IND, EXAMPLES / "industrial-100-70.toml", EXAMPLES / "direct-drive-servovalve.toml"],
-                         ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", [S500, IND, EXAMPLES / "industrial-100-70.toml", EXAMPLES / "direct-drive-servovalve.toml",
+                                  "power-unit"], ids=lambda p: p if isinstance(p, str) else p.stem)
 def test_analytic_jacobian_matches_finite_differences(path, failed):
-    ch = Channel.from_design(load_design(path))
+    ch = Channel.from_design(_with_power_unit(S500) if path == "power-unit" else load_design(path))
     # switch on every optional part of the model so all rows are exercised
     ch.set("lead_tz", 0.01)
     ch.set("lead_tp", 0.002)
@@ -69,6 +79,8 @@ def test_analytic_jacobian_matches_finite_differences(path, failed):
         y[L.Y_VV] = rng.normal(0, 10)
         y[L.Y_LEAD] = rng.normal(0, 0.3)
         y[L.Y_HYST] = rng.normal(0, 0.3)
+        if ch.get("supply_mode") > 0.5:  # the supply node inside, below and above the pump's compensator band
+            y[L.Y_PS] = ps * rng.uniform(0.5, 1.05)
         Ja = np.zeros((L.N_STATES, L.N_STATES))
         M.jacobian(0.3, y, ch.p, Ja)
         Jf = _fd_jacobian(ch, y)

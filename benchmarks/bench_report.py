@@ -9,7 +9,7 @@ fresh Python process, timed from the outside (interpreter start, imports,
 analysis, simulations, figures, files).  "first run" points NUMBA_CACHE_DIR at
 an empty directory, so every compiled function of the simulator is compiled
 again, as on a fresh checkout; the warm runs reuse that cache.  Targets (from
-the report issue): first run under 60 s, warm under 20 s.  Then one in-process
+the report's speed targets): first run under 60 s, warm under 20 s.  Then one in-process
 build reports the time of each step.
 """
 

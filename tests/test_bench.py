@@ -1,4 +1,4 @@
-"""The dynamic benchmark cases of `hydroservo bench` (issue 9) in --quick mode.
+"""The dynamic benchmark cases of `hydroservo bench` in --quick mode.
 
 No timing assertions: speed targets are benchmarks, checked by `hydroservo bench`
 itself.  These tests check that the cases run, that the reported counters are

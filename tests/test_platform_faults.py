@@ -1,4 +1,4 @@
-"""Safety and fault scenarios of the coupled platform (hydroservo.platform.faults; issue 10 §1-2).
+"""Safety and fault scenarios of the coupled platform (hydroservo.platform.faults; seed 000 §1.3, §7.2).
 
 Known answers: the quasi-static power-failure retraction velocity through the metering orifice
 (calcs.safety with the leg's share of the weight from kinematics.static_leg_forces), the

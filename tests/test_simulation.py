@@ -273,7 +273,7 @@ def test_cli_simulate_start_path_stays_light():
     """A second `hydroservo simulate` loads neither scipy.optimize (~0.3 s), scipy.linalg (~0.2 s,
     which numba probes for BLAS when it initialises its CPU target) nor dask (~0.2 s, which
     pint probes for), and never initialises numba's CPU target (~0.24 s more: the cached
-    kernels load without it, solver_types._load_cached_code_without_refresh): the issue's
+    kernels load without it, solver_types._load_cached_code_without_refresh): the
     < 2 s second start.  The initial state comes from Newton's method on the analytic
     Jacobian (the least-squares fallback is not needed for these designs).  The command runs
     through the console entry point (``main``), which ends the process itself

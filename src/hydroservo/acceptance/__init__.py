@@ -1,4 +1,4 @@
-"""Acceptance tests of a motion platform (issue 6 §3-4; docs/acceptance.md).
+"""Acceptance tests of a motion platform (docs/acceptance.md).
 
 * :mod:`.signals`: measurement methods on sampled data (harmonic fit on whole periods,
   frequency response, noise, transport delay, time to 63 %, hysteresis loop width);

@@ -1,4 +1,4 @@
-"""The acceptance suite on design variants, side by side (issue 6 §4; seed 000 §3, §5.5).
+"""The acceptance suite on design variants, side by side (seed 000 §3, §5.5).
 
 * ``as-designed``: the platform file's actuators (Series 500: hydrostatic bearings, about
   38 lbf of friction, seed 000 §3; area-matched servovalve ports, §5.5);

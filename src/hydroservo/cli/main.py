@@ -1247,7 +1247,7 @@ def platform_test(
         out.print(t)
         if comparison is not None:
             keys = sorted({k for c in comparison.values() for k in c["summary"]})
-            t2 = Table(title="design variants (issue 6 §4)", title_justify="left")
+            t2 = Table(title="design variants (hydrostatic against conventional)", title_justify="left")
             t2.add_column("metric")
             for v in comparison:
                 t2.add_column(v, justify="right")

@@ -1,4 +1,4 @@
-"""Motion cueing for the six-degree-of-freedom platform (issue 6 parts 1-2; docs/cueing.md).
+"""Motion cueing for the six-degree-of-freedom platform (docs/cueing.md).
 
 * :mod:`.config`: the ``[cueing]`` parameters (pydantic, quantity strings -> SI);
 * :mod:`.motion`: aircraft motion (specific force, angular rate), CSV input, built-in manoeuvres;

@@ -134,7 +134,7 @@ class Tilt(_Section):
     damping: float = Field(1.0, ge=1.0, description="low-pass damping ratio, at least 1 so that the low-pass "
                                                     "cannot push the tilt rate over the limit (assumed 1)")
     rate_limit: q("rad/s") = Field(math.radians(3.0), description="tilt rate limit, below the semicircular-canal "
-                                                                  "threshold (about 3 deg/s, issue 6)")
+                                                                  "threshold (about 3 deg/s)")
     max_angle: q("rad") = Field(math.radians(15.0), description="largest tilt angle (assumed)")
 
 

@@ -1,4 +1,4 @@
-"""Safety and fault scenarios of the coupled six-leg platform (seed 000 §1.3, §7.2; issue 10).
+"""Safety and fault scenarios of the coupled six-leg platform (seed 000 §1.3, §7.2).
 
 * ``power-failure`` -- seed 000 §1.3: "in the case of electrical power failure, the rod end of
   every servojack is connected to system pressure [by a solenoid valve] ... the cap end is

@@ -263,6 +263,6 @@ def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | No
     return sc.run(m, args, {"duration": t_end, "rtol": rtol, "method": method})
 
 
-# the fault cases (issue 10 §1-2) register themselves here; imported last because they use
+# the fault cases (seed 000 §1.3, §7.2: hydroservo.platform.faults) register themselves here; imported last because they use
 # this module's decorator
 import hydroservo.platform.faults  # noqa: E402,F401

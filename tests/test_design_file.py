@@ -238,3 +238,22 @@ def test_study_with_an_unreadable_design_is_a_clean_error(tmp_path, kind):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "base.toml" in r.stderr.replace("\n", "")  # the console wraps long paths
     assert not (tmp_path / "o.parquet").exists()
+
+
+@pytest.mark.parametrize("old, new, field", [
+    ("poisson_ratio = 0.25           # §2.2.1: Poisson ratio 0.25", "poisson_ratio = 0.6", "materials.body.poisson_ratio"),
+    ("air_content = 0.0 ", "air_content = 1.5 ", "fluid.air_content"),
+])
+@pytest.mark.parametrize("command", [["calc"], ["simulate", "--scenario", "step"], ["linearize"]])
+def test_physical_ranges_checked_by_every_command(tmp_path, old, new, field, command):
+    """One validation path: a Poisson ratio at or above 0.5 or an air fraction of 1 or more is
+    refused by the schema, so simulate and linearize refuse it as calc does (they had run on it)."""
+    from conftest import S500_PATH
+
+    p = tmp_path / "bad.toml"
+    text = S500_PATH.read_text(encoding="utf-8")
+    assert old in text
+    p.write_text(text.replace(old, new), encoding="utf-8")
+    r = subprocess.run([sys.executable, "-m", "hydroservo.cli.main", command[0], str(p), *command[1:]],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and field in r.stderr and "Traceback" not in r.stderr

@@ -78,7 +78,7 @@ class Fluid(Section):
     name: str = Field(description="fluid name, e.g. 'Shell Tellus 46' or 'MIL-H-5606'")
     density: Density | None = Field(None, description="density at operating temperature (preset if omitted)")
     bulk_modulus: Modulus | None = Field(None, description="isothermal tangent bulk modulus of the air-free oil")
-    air_content: RatioNN = Field(0.0, description="entrained free-air volume fraction at atmospheric pressure")
+    air_content: RatioNN = Field(0.0, lt=1.0, description="entrained free-air volume fraction at atmospheric pressure")
     temperature: Temperature = Field(description="operating temperature")
     viscosity: Viscosity | None = Field(None, description="dynamic viscosity at operating temperature (else from the table/preset)")
     viscosity_table: ViscosityTable | None = None
@@ -164,7 +164,7 @@ class Material(Section):
     yield_strength: Pressure = Field(description="tensile yield strength")
     ultimate_strength: Pressure | None = Field(None, description="ultimate tensile strength")
     endurance_limit: Pressure | None = Field(None, description="endurance limit (fatigue)")
-    poisson_ratio: Ratio = Field(0.3, description="Poisson's ratio")
+    poisson_ratio: Ratio = Field(0.3, lt=0.5, description="Poisson's ratio (below 0.5, the incompressible limit)")
     density: Density = Field(7850.0, description="density (default: steel), for the beam masses")
 
 
@@ -227,7 +227,7 @@ class Cushion(Section):
     """End cushion: a spear entering the cushion bore meters the trapped oil (seed 000 §4)."""
 
     effective_area: Area = Field(description="piston area that displaces oil through the cushion orifice")
-    discharge_coefficient: Ratio = 0.8
+    discharge_coefficient: Ratio = Field(0.8, le=1.0, description="orifice discharge coefficient of the spear (at most 1)")
     length: Length = Field(description="effective cushion travel")
     entry_velocity: Velocity | None = Field(None, description="design entry velocity (default: maximum velocity)")
     entry_orifice_area: Area | None = Field(None, description="orifice area where cushioning starts (default: the profile at zero penetration)")

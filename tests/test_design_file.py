@@ -257,3 +257,13 @@ def test_physical_ranges_checked_by_every_command(tmp_path, old, new, field, com
     r = subprocess.run([sys.executable, "-m", "hydroservo.cli.main", command[0], str(p), *command[1:]],
                        capture_output=True, text=True)
     assert r.returncode == 2 and field in r.stderr and "Traceback" not in r.stderr
+
+
+def test_fluid_properties_outside_any_hydraulic_liquid_are_refused_in_units(industrial_raw):
+    """A bulk modulus of 1e-20 psi (a unit slip) used to give a platform mode table of empty and
+    zero frequencies; it is refused, the bound stated in both unit systems."""
+    industrial_raw["fluid"]["bulk_modulus"] = "1e-20 psi"
+    industrial_raw["fluid"]["density"] = "870 g/m^3"
+    probs = _problems(industrial_raw)
+    assert "fluid.bulk_modulus = 1e-20 psi must be at least 1,450.4 psi [10.000 MPa]" in probs
+    assert any(p.startswith("fluid.density = 870 g/m^3 must be at least") for p in probs)

@@ -82,9 +82,31 @@ def format_errors(exc: ValidationError, raw: dict, model: type[BaseModel] = Desi
             out.append(f"{path} = {_show(_raw_at(raw, loc))} {msg.replace('Input should be', 'must be')}")
         else:
             msg = msg.replace("Input should be", "must be").replace("input should be", "must be")
+            msg = _bound_in_units(model, loc, kind, err.get("ctx") or {}) or msg
             val = _raw_at(raw, loc)
             out.append(f"{path}: {msg}" if isinstance(val, (dict, list)) and kind == "value_error" else f"{path} = {_show(val)} {msg}")
     return out
+
+
+_BOUNDS = {"greater_than": ("gt", "greater than"), "greater_than_equal": ("ge", "at least"),
+           "less_than": ("lt", "less than"), "less_than_equal": ("le", "at most")}
+
+
+def _bound_in_units(model: type[BaseModel], loc: tuple, kind: str, ctx: dict) -> str | None:
+    """'must be at least 10 MPa [1,450.4 psi]' for a bound on a quantity field (pydantic states the
+    bound as the bare SI number), or None where the field is not a quantity."""
+    from hydroservo.design.quantity import unit_of
+    from hydroservo.units import format_quantity
+
+    if kind not in _BOUNDS or not loc:
+        return None
+    key, words = _BOUNDS[kind]
+    parent = _model_at(model, loc[:-1])
+    info = parent.model_fields.get(str(loc[-1])) if parent is not None else None
+    meta = unit_of(info) if info is not None else None
+    if meta is None or not meta.unit or key not in ctx:
+        return None
+    return f"must be {words} {format_quantity(float(ctx[key]), meta.unit, 'both', meta.us)}"
 
 
 def parse_design(raw: dict, path: str = "<design>", design_dir: str | None = None) -> Design:

@@ -76,8 +76,10 @@ class Fluid(Section):
     """Hydraulic fluid.  ``name`` may name a preset (see hydroservo.fluids); values given here override it."""
 
     name: str = Field(description="fluid name, e.g. 'Shell Tellus 46' or 'MIL-H-5606'")
-    density: Density | None = Field(None, description="density at operating temperature (preset if omitted)")
-    bulk_modulus: Modulus | None = Field(None, description="isothermal tangent bulk modulus of the air-free oil")
+    # bounds of every hydraulic liquid (mineral oils ~870, phosphate esters ~1150 kg/m^3; bulk moduli
+    # 1-2 GPa): a value outside is a unit slip, and the hydraulic modes and the simulation would be meaningless
+    density: Density | None = Field(None, ge=300.0, le=3000.0, description="density at operating temperature (preset if omitted; within the range of hydraulic liquids)")
+    bulk_modulus: Modulus | None = Field(None, ge=1e7, le=1e11, description="isothermal tangent bulk modulus of the air-free oil (preset if omitted; entrained air is air_content)")
     air_content: RatioNN = Field(0.0, lt=1.0, description="entrained free-air volume fraction at atmospheric pressure")
     temperature: Temperature = Field(description="operating temperature")
     viscosity: Viscosity | None = Field(None, description="dynamic viscosity at operating temperature (else from the table/preset)")

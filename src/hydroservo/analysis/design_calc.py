@@ -487,5 +487,5 @@ def analyse(design: Design) -> Analysis:
         a.warnings.extend(sec.warnings)
     a.requirements = check_requirements(design, a)
     for rc in a.failed_requirements():
-        a.warnings.append(f"requirement not met: {rc.label} = {rc.value:.4g} {rc.unit} (limit {rc.relation} {rc.limit:.4g} {rc.unit})")
+        a.warnings.append(rc.failure_text)
     return a

@@ -4,8 +4,26 @@ structure allows: the platform's fault scenarios and the channel's end-stop cont
 
 from __future__ import annotations
 
+import copy
+
+#: limits of the designs seen last, by their content: a `calc --check` or a report judges two
+#: simulated runaways and the requirements on one design, each needing the same limits
+#: (~0.4 s each: the stepped-column eigenproblem)
+_CACHE: dict[str, dict[str, dict]] = {}
+_CACHE_SIZE = 8
+
 
 def structural_limits(design) -> dict[str, dict]:
+    """:func:`compute_structural_limits`, remembered for the last few designs (a copy each call)."""
+    key = design.model_dump_json()
+    if key not in _CACHE:
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.pop(next(iter(_CACHE)))
+        _CACHE[key] = compute_structural_limits(design)
+    return copy.deepcopy(_CACHE[key])
+
+
+def compute_structural_limits(design) -> dict[str, dict]:
     """The actuator's structural limits from the foundation calculations (seed 000 §2.2),
     each ``{"value", "unit", "label", "source"}``:
 

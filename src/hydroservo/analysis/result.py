@@ -35,6 +35,12 @@ class RequirementCheck:
     unit: str
 
     @property
+    def failure_text(self) -> str:
+        """The warning a failed check gives (``calc`` and the report list it)."""
+        return (f"requirement not met: {self.label} = {self.value:.4g} {self.unit} "
+                f"(limit {self.relation} {self.limit:.4g} {self.unit})")
+
+    @property
     def passed(self) -> bool:
         if not math.isfinite(self.value):
             return False

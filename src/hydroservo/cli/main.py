@@ -1341,7 +1341,7 @@ def main(argv: list[str] | None = None) -> None:
     """The ``hydroservo`` console command: :data:`app` with a quicker start and end.
 
     A second ``hydroservo simulate`` spends most of its time importing and, before this,
-    ~0.25 s more tearing the interpreter down (docs/performance.md, fifth round):
+    ~0.25 s more tearing the interpreter down (docs/performance.md, 2026-12-15 later):
 
     - The garbage collector is paused for the first :data:`GC_PAUSE_S` seconds.  Importing
       numba, pint, pydantic and typer allocates hundreds of thousands of long-lived objects,

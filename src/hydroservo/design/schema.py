@@ -239,7 +239,7 @@ class Cushion(Section):
     segments: list[SpearSegment] | None = Field(None, description="piecewise spear profile, in order of entry")
     orifice_table_travel: q_list("m") | None = Field(None, description="penetration points of an orifice-area table")
     orifice_table_area: q_list("m**2") | None = Field(None, description="orifice area at each penetration point")
-    spear_travel: Length | None = Field(None, description="spear penetration at the hard stop (default: length); where it exceeds the segments' total, the stretch past their end (point D) is the stop region: the grooves are closed and only the metering orifice passes the trapped oil (seed 000 §4)")
+    spear_travel: Length | None = Field(None, description="spear penetration at the hard stop (default: length); where it exceeds the segments' total, the stretch past their end (point D) is the stop region: the grooves run out (their area falls linearly to zero at the stop) and the metering orifice is the last path for the trapped oil (seed 000 §4)")
     metering_velocity: Velocity | None = Field(None, description="velocity the adjustable metering orifice is preset to (seed 000 §4: 0.5 in/s into the stop region) under metering_pressure_drop; the orifice is in parallel with the spear")
     metering_pressure_drop: Pressure | None = Field(None, description="drop at which metering_velocity is set (default: the drop at which the trapped oil holds the moving weight, the piston's other faces at return pressure: the dead-weight descent)")
     metering_orifice_area: AreaNN | None = Field(None, description="metering orifice area, instead of metering_velocity")

@@ -433,10 +433,8 @@ class PlatformResult:
             k = list(self.model.hyd).index(CL.STATE_NAMES.index(name))
             cols = [D.N_BODY + i * self.model.nh + k for i in range(D.N_LEGS)]
             out = self.y[:n, cols]
-            if name in ("p1", "p2", "p1l", "p2l"):  # node pressures: pressure states floored (channel_model.node_pressure)
-                ch = self.model.channels[0]
-                if ch.get("cavitation") > 0.5:
-                    out = np.maximum(out, [c.get("cavitation_floor") for c in self.model.channels])
+            if name in ("p1", "p2", "p1l", "p2l"):  # node pressures, each leg's own floor
+                out = np.column_stack([c.node_pressures(out[:, i]) for i, c in enumerate(self.model.channels)])
             return out
         raise KeyError(name)
 

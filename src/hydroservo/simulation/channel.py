@@ -131,9 +131,8 @@ def _metering_coefficient(cu: Cushion | None, design: Design, return_pressure: f
     chamber), so Cd A sqrt(2 dp / rho) = v A_e - G_leak dp (seed 000 eqs. 4.14-4.16 with the
     velocity held: the orifice is adjusted on the jack, leakage included).  The drop is by
     default that of the moving weight resting on the trapped oil, the piston's other faces at
-    return pressure.  Where
-    the leakage alone passes more than v A_e the orifice is shut and a note says so.  ``areas``:
-    the cap area and the rod-end annulus."""
+    return pressure.  Where the leakage alone passes more than v A_e the orifice is shut and a
+    note says so.  ``areas``: the cap area and the rod-end annulus."""
     if cu is None:
         return 0.0
     cd = cu.discharge_coefficient
@@ -145,9 +144,7 @@ def _metering_coefficient(cu: Cushion | None, design: Design, return_pressure: f
 
     dp = cu.metering_pressure_drop
     if dp is None:
-        ld = design.load
-        weight = cu.moving_weight if cu.moving_weight is not None else (
-            ld.weight if ld.weight is not None else ld.mass * 9.80665)
+        weight = cu.moving_weight if cu.moving_weight is not None else design.load_mass * design.performance.gravity
         # the trapped oil holds the weight with the piston's other faces at return pressure:
         # cap end p1 A_e + p_r (A1 - A_e) = W + p_r A2, rod end p2 A_e + p_r (A2 - A_e) = W + p_r A1
         rod_section = areas[0] - areas[1]
@@ -368,6 +365,13 @@ class Channel:
 
     def get(self, name: str) -> float:
         return float(self.p[L.PARAM_SLICES[name]][0])
+
+    def node_pressures(self, states: np.ndarray) -> np.ndarray:
+        """Node pressures from pressure states (any shape): floored at the cavitation pressure
+        when the void model is on, as ``channel_model.node_pressure`` does inside the kernel."""
+        if self.get("cavitation") > 0.5:
+            return np.maximum(states, self.get("cavitation_floor"))
+        return states
 
     def set_table(self, kind: str, t: np.ndarray, values: np.ndarray) -> None:
         """Store a command (``kind='cmd'``) or external force (``'force'``) time series."""

@@ -49,9 +49,9 @@ def add_cushion_requirements(design: Design, analysis: Analysis) -> dict:
 
     results = {}
     lim = None
+    ch = Channel.from_design(design)
     for end in ("cap", "rod"):
-        cu = getattr(design.cushions, end)
-        if cu is None or Channel.from_design(design).get(f"n_seg_{end}") == 0:
+        if getattr(design.cushions, end) is None or ch.get(f"n_seg_{end}") == 0:
             continue
         try:
             r = cushion_runaway(design, end)
@@ -73,10 +73,7 @@ def add_cushion_requirements(design: Design, analysis: Analysis) -> dict:
                                            m["peak_chamber_pressure"], lim["cylinder_allowable_pressure"]["value"], "<=",
                                            "Pa"))
         analysis.requirements.extend(checks)
-        for c in checks:
-            if not c.passed:  # worded as analyse() words the closed-form failures
-                analysis.warnings.append(f"requirement not met: {c.label} = {c.value:.4g} {c.unit} "
-                                         f"(limit {c.relation} {c.limit:.4g} {c.unit})")
+        analysis.warnings.extend(c.failure_text for c in checks if not c.passed)
         if any(not c.passed for c in checks) or m["stop_contacts"]:
             analysis.warnings.append(_explain(design, end, r, m))
     return results

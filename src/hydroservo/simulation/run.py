@@ -363,9 +363,8 @@ def run_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *
     aux = np.full((len(res.t), L.N_AUX), np.nan)
     if n:
         M.outputs(np.ascontiguousarray(res.t), np.ascontiguousarray(y_full), n, p, aux)
-    if ch.get("cavitation") > 0.5:  # report node pressures (never below the floor); the void is aux void_volume
-        for k in (L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L):
-            np.maximum(y_full[:n, k], ch.get("cavitation_floor"), out=y_full[:n, k])
+    for k in (L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L):  # report node pressures; the void is aux void_volume
+        y_full[:n, k] = ch.node_pressures(y_full[:n, k])
     stats = {"steps": res.n_steps, "rejected": res.n_rejected, "rhs_evaluations": res.n_rhs,
              "jacobians": res.n_jac, "events": res.n_events_total, "wall_time": wall, "states": len(active)}
     out = SimulationResult(scenario, ch.design.title, res.t, y_full, aux, n, res.status,

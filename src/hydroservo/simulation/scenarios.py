@@ -329,8 +329,7 @@ def _runaway_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
     return {
         "peak_velocity": float(np.max(np.abs(r.column("v")))),
         "final_position": float(r.column("x")[-1]),
-        "peak_stop_force": float(np.max(np.abs(r.column("force_stop")))),
-    }
+    }  # peak_stop_force and impact_velocity: every run's end-stop metrics (_judge_end_stops)
 
 
 @scenario("runaway", "servovalve hard-over into an end (open loop from a held position)", [
@@ -438,7 +437,7 @@ def _cushion_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
       doc="hardover: valve fully open into the cushion under full supply (the runaway of seed 000 §4.0); "
           "none: power off, the load alone; approach: the valve held at the opening that gives the load "
           "approach_acceleration at entry (a test rig's approach, seed 000 §4.2)"),
-    Q("approach_acceleration", "m/s**2", default=0.5 * 9.80665,
+    Q("approach_acceleration", "m/s**2", default=0.5 * units.G_N,
       doc="drive=approach: acceleration into the cushion at entry (seed 000 §4.2 test: 0.5 g)"),
     Q("rate", "Hz", default=100000.0, doc="output sample rate (the energy integrals use it)", gt=0.0),
 ], duration=lambda a: 0.5, metrics=_cushion_metrics)
@@ -495,7 +494,7 @@ def _approach_opening(ch: Channel, y0: np.ndarray, sign: float, accel: float, im
     def fun(u):
         ch.set("cmd_offset", u[4])
         d = _derivs(ch, state(u))
-        return np.concatenate([d[idx] / (ps * 1e3), [(sign * d[L.Y_V] - accel) / 9.80665]])
+        return np.concatenate([d[idx] / (ps * 1e3), [(sign * d[L.Y_V] - accel) / units.G_N]])
 
     u0 = np.concatenate([y0[idx] / ps, [y0[L.Y_XV]]])
     lo = np.concatenate([np.full(4, -1.0), [-imax]])

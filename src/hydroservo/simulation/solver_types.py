@@ -49,7 +49,7 @@ def _load_cached_code_without_refresh() -> None:
     runtime, which is still initialised here.  Anything that really compiles goes through
     numba's compiler, which refreshes the context itself (``CompilerBase.__init__``), so a
     cache miss compiles exactly as before.  This keeps a second ``hydroservo simulate`` off
-    all of that (the < 2 s second start; docs/performance.md, fifth round).
+    all of that (the < 2 s second start; docs/performance.md).
 
     The method replaced is ``numba.core.caching.Cache.load_overload`` (numba 0.68: refresh,
     then ``_load_overload`` under an I/O guard); ``tests/test_simulation.py::

@@ -85,3 +85,40 @@ def test_check_flag_exit_code():
     r = subprocess.run(CLI + ["calc", str(SERIES500), "--check", "--json"], capture_output=True, text=True)
     assert r.returncode == 1  # the seed's own tie rods miss the 4:1 fatigue factor
     assert any(not x["passed"] for x in json.loads(r.stdout)["requirements"])
+
+
+def _variant(tmp_path, old: str, new: str):
+    text = SERIES500.read_text()
+    assert old in text
+    p = tmp_path / "variant.toml"
+    p.write_text(text.replace(old, new, 1))
+    return p
+
+
+def test_calc_error_names_the_design_key_in_the_users_units(tmp_path):
+    """A calculation's complaint about a design names the key typed in the file and shows
+    the value, and the limit it broke, in US customary with SI in brackets: a 150 in rod
+    between pins 146 in apart (seed 000 §2.1 table, pivot_length_max)."""
+    p = _variant(tmp_path, 'rod_length = "73 in"', 'rod_length = "150 in"')
+    r = subprocess.run(CLI + ["calc", str(p)], capture_output=True, text=True)
+    msg = " ".join(r.stderr.split())
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "cylinder.rod_length = 150.00 in [3,810.0 mm]" in msg
+    assert "146.00 in [3,708.4 mm]" in msg  # 146 in = 3.7084 m, not rounded to 3.708 m
+
+
+def test_calc_overflow_names_the_design_key(tmp_path):
+    """An overflow inside a calculation points at the design field of extreme magnitude,
+    not at the calculation's whole input dictionary."""
+    p = _variant(tmp_path, "count = 4 ", "count = 100000000000000000000000000000 ")
+    r = subprocess.run(CLI + ["calc", str(p)], capture_output=True, text=True)
+    msg = " ".join(r.stderr.split())
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "tie_rods.count = 100000000000000000000000000000" in msg
+    assert "{" not in msg  # no dictionary dump
+
+
+def test_si_numbers_in_a_message_shown_in_both_systems():
+    from hydroservo.analysis.calc_errors import si_text_in_units
+
+    assert si_text_in_units("below 3.7084 m and 1000 N, 3 must") == "below 146.00 in [3,708.4 mm] and 224.81 lbf [1,000.0 N], 3 must"

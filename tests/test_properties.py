@@ -217,3 +217,63 @@ def test_any_study_spec_loads_or_gives_a_clear_error(tmp_path_factory, data):
     event("loaded")
     for p in pts:
         _assert_finite({k: float(v) for k, v in p.items()}, "point")
+
+
+_AXES = ("x", "y", "z", "roll", "pitch", "yaw", "heave", "surge")
+
+
+def _platform_values(param):
+    """A value for one platform-scenario parameter: the text ones (axis, amplitude, pose, leg,
+    direction, current) drawn from their plausible forms and their mistyped ones; the quantity
+    ones as for the channel."""
+    name = param.name
+    mag = st.tuples(st.floats(-3.0, 1.0), st.sampled_from([1.0, -1.0])).map(lambda t: t[1] * 10.0 ** t[0])
+    if name == "axis":
+        return st.sampled_from(_AXES + ("", "abc", "z2"))
+    if name == "amplitude":
+        return st.one_of(st.tuples(mag, st.sampled_from(["in", "deg", "mm", "m", "kg", ""])).map(lambda t: f"{t[0]:.4g} {t[1]}".strip()),
+                         st.sampled_from(["", "abc", "1,5 in"]))
+    if name == "pose":
+        return st.one_of(st.tuples(st.sampled_from(_AXES + ("w",)), mag, st.sampled_from(["in", "deg", "kg"])).map(
+            lambda t: f"{t[0]}={t[1]:.4g} {t[2]}"), st.sampled_from(["", "z", "z=", "=1 in", "z=1 in,z=2 in"]))
+    if name == "leg":
+        return st.one_of(st.integers(-2, 8).map(str), st.sampled_from(["abc", "1.5", ""]))
+    if name == "current":
+        return st.one_of(st.floats(-3.0, 1.0).map(lambda e: f"{10.0 ** e:.3g} A"), st.sampled_from(["", "abc", "1 m"]))
+    return _scenario_values(param)
+
+
+PLATFORM_NAMES = ("hold", "step", "sine", "heave-sine", "chirp", "power-failure", "runaway", "jack-bottomed")
+
+
+@pytest.fixture(scope="module")
+def s500_platform():
+    from hydroservo.platform.dynamics import PlatformModel
+    from hydroservo.platform.geometry import load_platform
+
+    p = load_platform(EXAMPLES / "cae-series500-platform.toml")
+    return p, PlatformModel.from_platform(p)
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_any_platform_scenario_parameters_give_finite_metrics_or_a_clear_error(s500_platform, data):
+    """`hydroservo platform simulate --set ...`: every platform scenario's parameters, one or two
+    at a time, on the Series 500 motion system (a short simulated time keeps each case cheap)."""
+    from hydroservo.platform.scenarios import PLATFORM_SCENARIOS, simulate_platform
+
+    platform, model = s500_platform
+    name = data.draw(st.sampled_from(PLATFORM_NAMES))
+    sc = PLATFORM_SCENARIOS[name]
+    params = {}
+    for p in data.draw(st.lists(st.sampled_from(sc.params), min_size=1, max_size=2, unique_by=lambda p: p.name)):
+        params[p.name] = data.draw(_platform_values(p))
+    with time_limit(90):
+        try:
+            r = simulate_platform(platform, name, params, duration=None if name == "jack-bottomed" else 0.3, model=model)
+        except HydroservoError as exc:
+            _clear_error(exc)
+            return
+    event(f"simulated {name}")
+    _assert_finite({k: v for k, v in r.metrics.items() if v is not None}, f"{name}.metrics")
+    assert np.all(np.isfinite(r.y[:r.n_valid]))

@@ -210,9 +210,9 @@ def _parse(value: Any, unit: str, field: str) -> float:
             q = Q_(q.to("rad/s").magnitude / (2.0 * math.pi), "Hz")
         if q.dimensionality != target.dimensionality:
             got = "dimensionless" if q.dimensionless else str(q.dimensionality)
-            raise InputError(
-                field, value, f"has dimension {got}; expected {dimensionality(unit)} (e.g. {unit or '1'})"
-            )
+            got = "is an angle" if q.dimensionless and _is_angular(q) else f"has dimension {got}"
+            want = "an angle (e.g. '5 deg')" if unit == "rad" else f"{dimensionality(unit)} (e.g. {unit or '1'})"
+            raise InputError(field, value, f"{got}; expected {want}")
         out = float(q.to(target).magnitude)
     if not math.isfinite(out):
         raise InputError(field, value, "must be finite")

@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from contextvars import ContextVar
 
+from hydroservo.analysis.calc_errors import restate
 from hydroservo.analysis.derived import Derived, derive
 from hydroservo.analysis.result import Analysis, Item, RequirementCheck, SectionResult
 from hydroservo.calcs import registry
 from hydroservo.design.schema import Design
+from hydroservo.errors import CalculationError, InputError
 
 
 def _label(name: str, doc: str) -> str:
@@ -22,15 +25,27 @@ def _label(name: str, doc: str) -> str:
     return f"{text} — {doc}" if doc else text
 
 
+#: the design whose sections are being computed (its keys name a calculation's bad input)
+_DESIGN: ContextVar[Design | None] = ContextVar("design", default=None)
+
+
 def _section(key: str, title: str, calc_name: str, inputs: dict, *, prefix: str | None = None,
              only: Callable[[str], bool] | None = None, skip_lists: bool = True) -> SectionResult:
     """Run ``calc_name`` on SI ``inputs``; each output becomes an item.
 
     ``prefix`` renames the output group (``bearing.force`` -> ``bearing_rod.force``)
-    when one calc runs on several components of the same design.
+    when one calc runs on several components of the same design.  A calculation's
+    complaint is restated with the design key and the user's units
+    (hydroservo.analysis.calc_errors).
     """
     spec = registry.get(calc_name)
-    out = spec.run_si(**inputs)
+    try:
+        out = spec.run_si(**inputs)
+    except (InputError, CalculationError) as exc:
+        design = _DESIGN.get()
+        if design is None:
+            raise
+        raise restate(design, spec, inputs, exc) from None
     sec = SectionResult(key, title, spec.source)
     for o in spec.outputs:
         if only is not None and not only(o.name):
@@ -468,6 +483,14 @@ def check_requirements(d: Design, a: Analysis) -> list[RequirementCheck]:
 
 def analyse(design: Design) -> Analysis:
     """Every closed-form calculation of ``design``, grouped as the seed report."""
+    token = _DESIGN.set(design)
+    try:
+        return _analyse(design)
+    finally:
+        _DESIGN.reset(token)
+
+
+def _analyse(design: Design) -> Analysis:
     x = derive(design)
     a = Analysis(design.title, design.source)
     a.sections.append(design_data_section(design))

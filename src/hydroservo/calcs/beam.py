@@ -270,17 +270,17 @@ def actuator_beam(pin_length, tube_length, rod_length, tube_flexural_rigidity, t
     lr = np.broadcast_to(_batch(rod_length), (B,))
     xp = lp - lr
     if np.any(xp <= 0):
-        raise InputError("rod_length", float(lr[0]), f"must be shorter than the pin-to-pin length ({lp.min():.4g} m)")
+        raise InputError("rod_length", float(lr[0]), f"must be shorter than the pin-to-pin length ({lp.min():.6g} m)")
     if np.any(lt <= xp):
         raise InputError("tube_length", float(lt[0]),
-                         f"must exceed the piston position pin_length - rod_length ({xp.max():.4g} m): the rod needs "
+                         f"must exceed the piston position pin_length - rod_length ({xp.max():.6g} m): the rod needs "
                          "two bearings inside the tube")
     if np.any(lt - xp < 0.01 * lp):
         raise InputError("tube_length", float(lt[0]),
                          f"must leave a bearing overlap (tube_length - piston position) of at least 1 % of the pin "
-                         f"length; the smallest is {float((lt - xp).min()):.4g} m")
+                         f"length; the smallest is {float((lt - xp).min()):.6g} m")
     if np.any(lt >= lp):
-        raise InputError("tube_length", float(lt[0]), f"must be shorter than the pin-to-pin length ({lp.min():.4g} m)")
+        raise InputError("tube_length", float(lt[0]), f"must be shorter than the pin-to-pin length ({lp.min():.6g} m)")
     na, nb, nc = elements
     mesh = _Mesh(B)
     # tube
@@ -407,7 +407,7 @@ def kinked_initial_shape(model: BeamModel, interface, offset) -> InitialShape:
     xi = np.broadcast_to(_batch(interface), (B,))
     L = np.max(model.element_x[..., 1], axis=1)
     if np.any(xi <= 0) or np.any(xi >= L):
-        raise InputError("interface", float(xi[0]), f"must lie between the pins (0, {L.min():.4g} m)")
+        raise InputError("interface", float(xi[0]), f"must lie between the pins (0, {L.min():.6g} m)")
     two_beams = set(model.beams) == {"tube", "rod"}
     mid = model.element_x.mean(axis=-1)
     if two_beams:

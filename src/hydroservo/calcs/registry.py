@@ -186,11 +186,11 @@ class CalcSpec:
         try:
             result = self.func(**si_inputs)
         except (ZeroDivisionError, OverflowError) as exc:
-            raise CalculationError(f"calc '{self.name}' cannot be evaluated for these inputs ({exc}): {si_inputs}") from None
+            raise CalculationError(f"calc '{self.name}' cannot be evaluated for these inputs ({exc}){_extremes(si_inputs)}") from None
         except ValueError as exc:
             if isinstance(exc, InputError):
                 raise
-            raise CalculationError(f"calc '{self.name}' cannot be evaluated for these inputs ({exc}): {si_inputs}") from None
+            raise CalculationError(f"calc '{self.name}' cannot be evaluated for these inputs ({exc}){_extremes(si_inputs)}") from None
         missing = [o.name for o in self.outputs if o.name not in result]
         if missing:
             raise CalculationError(f"calc '{self.name}' did not produce {', '.join(missing)}")
@@ -198,8 +198,16 @@ class CalcSpec:
             vals = v if isinstance(v, (list, tuple)) else [v]
             for x in vals:
                 if isinstance(x, float) and not math.isfinite(x):
-                    raise CalculationError(f"calc '{self.name}' produced {k} = {x} for inputs {si_inputs}")
+                    raise CalculationError(f"calc '{self.name}' produced {k} = {x}{_extremes(si_inputs)}")
         return result
+
+
+def _extremes(si_inputs: dict[str, Any]) -> str:
+    """The inputs far outside engineering magnitudes (the usual cause of an overflow), for the message."""
+    odd = [f"{k} = {v:.3g}" for k, v in si_inputs.items()
+           if isinstance(v, (int, float)) and not isinstance(v, bool) and v != 0
+           and not (1e-12 <= abs(v) <= 1e12)]
+    return f"; inputs of extreme magnitude: {', '.join(odd)}" if odd else ""
 
 
 REGISTRY: dict[str, CalcSpec] = {}

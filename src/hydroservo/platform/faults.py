@@ -51,6 +51,7 @@ from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult
 from hydroservo.platform.scenarios import (
     PlatformSetup,
+    amplitude_text,
     axis_amplitude,
     axis_index,
     parse_pose_text,
@@ -290,7 +291,7 @@ def _fault_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
                        Q("depth", "m", default=0.0,
                          doc="command this far beyond the stroke end (> 0 presses the jack onto its stop)"),
                        T("axis", default="pitch", doc="axis of the pose sine the other legs follow"),
-                       T("amplitude", default="3 deg"),
+                       T("amplitude", default=None, doc="amplitude of that sine (default 3 deg, or 3 in on x/y/z)"),
                        Q("frequency", "Hz", default=0.5, gt=0.0),
                        Q("rate", "Hz", default=200.0, gt=0.0),
                    ], duration=lambda a: a["start"] + 0.7 / max(a["approach_velocity"], 1e-6) + 1.0 + 2.0 / a["frequency"]
@@ -307,7 +308,7 @@ def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
         raise InputError("jack-bottomed.depth", a["depth"], "must lie between 0 and the cap cushion length")
     ax = axis_index(a["axis"])
     amp = np.zeros(6)
-    amp[ax] = axis_amplitude(ax, a["amplitude"], "jack-bottomed.amplitude")
+    amp[ax] = axis_amplitude(ax, amplitude_text(ax, a["amplitude"], "3 in", "3 deg"), "jack-bottomed.amplitude")
     q0 = np.zeros(6)
     x_hold = _leg_position(model, q0, k)
     x_bot = -a["depth"]

@@ -36,6 +36,12 @@ def axis_index(name: str) -> int:
     return K.AXES.index(ax)
 
 
+def amplitude_text(axis: int, text: str | None, linear: str, angular: str) -> str:
+    """The amplitude as given, or the scenario's default for the axis' kind (a length on
+    x/y/z, an angle on roll/pitch/yaw), so that ``--set axis=pitch`` alone runs."""
+    return text if text is not None else (linear if axis < 3 else angular)
+
+
 def axis_amplitude(axis: int, text: str, field: str = "amplitude") -> float:
     return units.parse(text, "m" if axis < 3 else "rad", field)
 
@@ -166,17 +172,20 @@ def _step_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
 
 @platform_scenario("step", "step of one axis of the pose command", [
     T("axis", default="z", doc="x, y, z, roll, pitch, yaw (or surge, sway, heave)"),
-    T("amplitude", default="1 in", doc="step size: a length for x/y/z, an angle for roll/pitch/yaw"),
+    T("amplitude", default=None, doc="step size: a length for x/y/z, an angle for roll/pitch/yaw (default 1 in or 1 deg)"),
     Q("start", "s", default=0.05, ge=0.0),
     Q("rate", "Hz", default=1000.0, gt=0.0),
 ], duration=lambda a: 2.0, metrics=_step_metrics)
 def _step(model, a, opts):
     ax = axis_index(a["axis"])
-    amp = axis_amplitude(ax, a["amplitude"])
+    if not 0.0 <= a["start"] < opts["duration"]:
+        raise InputError("step.start", a["start"], f"must lie within the simulated time 0 .. {opts['duration']:g} s")
+    text = amplitude_text(ax, a["amplitude"], "1 in", "1 deg")
+    amp = axis_amplitude(ax, text, "step.amplitude")
     q0 = np.zeros(6)
     d = np.zeros(6)
     d[ax] = amp
-    check_reach(model, [q0 + d], a["amplitude"], "step.amplitude")
+    check_reach(model, [q0 + d], text, "step.amplitude")
     model.step(q0, d, a["start"])
     return _setup(model, q0, opts, a["rate"], tstops=[a["start"]], axis=ax, amplitude=amp, start=a["start"])
 
@@ -187,18 +196,19 @@ def _sine_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
 
 @platform_scenario("sine", "sine of one axis of the pose command about neutral (faded in over one period)", [
     T("axis", default="z"),
-    T("amplitude", default="2 in"),
+    T("amplitude", default=None, doc="a length for x/y/z, an angle for roll/pitch/yaw (default 2 in or 2 deg)"),
     Q("frequency", "Hz", default=0.5, gt=0.0),
     Q("rate", "Hz", default=500.0, gt=0.0),
 ], duration=lambda a: max(10.0, 4.0 / a["frequency"]), metrics=_sine_metrics)
 def _sine(model, a, opts):
     ax = axis_index(a["axis"])
-    amp = axis_amplitude(ax, a["amplitude"])
+    text = amplitude_text(ax, a["amplitude"], "2 in", "2 deg")
+    amp = axis_amplitude(ax, text, "sine.amplitude")
     if not a["frequency"] > 0:
         raise InputError("sine.frequency", a["frequency"], "must be positive")
     d = np.zeros(6)
     d[ax] = amp
-    check_reach(model, [d, -d], a["amplitude"], "sine.amplitude")
+    check_reach(model, [d, -d], text, "sine.amplitude")
     fade = 1.0 / a["frequency"]
     model.sine(np.zeros(6), d, a["frequency"], fade=fade)
     return _setup(model, np.zeros(6), opts, a["rate"], axis=ax, frequency=a["frequency"],
@@ -216,16 +226,17 @@ def _heave_sine(model, a, opts):
 
 @platform_scenario("chirp", "linear frequency sweep of one axis about neutral", [
     T("axis", default="z"),
-    T("amplitude", default="1 in"),
+    T("amplitude", default=None, doc="a length for x/y/z, an angle for roll/pitch/yaw (default 1 in or 1 deg)"),
     Q("f0", "Hz", default=0.1, ge=0.0),
     Q("f1", "Hz", default=10.0, gt=0.0),
     Q("rate", "Hz", default=1000.0, gt=0.0),
 ], duration=lambda a: 10.0, metrics=_none_metrics)
 def _chirp(model, a, opts):
     ax = axis_index(a["axis"])
+    text = amplitude_text(ax, a["amplitude"], "1 in", "1 deg")
     d = np.zeros(6)
-    d[ax] = axis_amplitude(ax, a["amplitude"])
-    check_reach(model, [d, -d], a["amplitude"], "chirp.amplitude")
+    d[ax] = axis_amplitude(ax, text, "chirp.amplitude")
+    check_reach(model, [d, -d], text, "chirp.amplitude")
     model.chirp(np.zeros(6), d, a["f0"], a["f1"], opts["duration"])
     return _setup(model, np.zeros(6), opts, a["rate"])
 
@@ -260,7 +271,16 @@ def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | No
         raise InputError("rtol", rtol, "must be within 1e-12 .. 1e-2")
     m = (model or PlatformModel.from_platform(platform)).copy()
     check_method(method)
-    return sc.run(m, args, {"duration": t_end, "rtol": rtol, "method": method})
+    try:
+        return sc.run(m, args, {"duration": t_end, "rtol": rtol, "method": method})
+    except InputError as exc:
+        # a text parameter (axis, amplitude, pose) read inside the scenario: name it as --set does
+        head = exc.field.split(" ", 1)
+        key = head[0].lstrip("-")
+        if key in {p.name for p in sc.params} and not exc.field.startswith(f"{name}."):
+            field = f"{name}.{key}" + (f" ({head[1]})" if len(head) > 1 else "")
+            raise InputError(field, exc.value, exc.expected) from None
+        raise
 
 
 # the fault cases (seed 000 §1.3, §7.2: hydroservo.platform.faults) register themselves here; imported last because they use

@@ -233,3 +233,39 @@ def test_calc_check_fails_on_the_cushion_runaway(tmp_path):
     data = json.loads(r.stdout)
     failed = {q["name"] for q in data["requirements"] if not q["passed"]}
     assert "cushion_runaway:cap:rod_load" in failed
+
+
+def test_velocity_loss_travel_of_a_constant_deceleration():
+    """Constant deceleration a from v_in: v^2 = v_in^2 - 2 a s, so the speed falls from 90 % to 10 %
+    of entry over (0.81 - 0.01) v_in^2 / (2 a)."""
+    from hydroservo.simulation.scenarios import _velocity_loss_travel
+
+    v_in, a = 0.5, 4.0
+    t = np.linspace(0.0, v_in / a, 20001)
+    speed = v_in - a * t
+    x = 0.05 - (v_in * t - 0.5 * a * t**2)  # moving toward x = 0
+    assert _velocity_loss_travel(x, speed, v_in) == pytest.approx(0.80 * v_in**2 / (2 * a), rel=1e-6)
+    assert _velocity_loss_travel(x, np.full_like(t, v_in), v_in) == 0.0  # never slowed
+
+
+def _drop_test(raw: dict) -> dict:
+    """The seed's drop-test rig (seed 000 §4.2) on the design ``raw``: the scenario's metrics."""
+    r = simulate(parse_design(raw), "cushion-drop", {"load": "3950 lbf", "entry_velocity": "20.5 in/s",
+                                                     "drive": "approach", "approach_acceleration": "0.5 g_n"})
+    return r.metrics
+
+
+def test_drop_test_band_covers_the_seeds_named_unknowns():
+    """The measured case's 25 % band on the acceleration change (data/measured-cases.toml) is the
+    record's 5 % reading plus the spread the seed's named unknowns give the simulation: the
+    orifice coefficient between 0.61 (sharp-edged) and the seed's 0.8 moves it by under 2 %, and
+    the stop 0.1 in earlier on the spear (the actual cushion length) by under 20 %."""
+    nominal = _drop_test(_s500_raw())["acceleration_change"]
+    sharp = _s500_raw()
+    sharp["cushions"]["cap"]["discharge_coefficient"] = 0.61
+    shorter = _s500_raw()
+    shorter["cushions"]["cap"]["spear_travel"] = "1.77 in"
+    assert abs(_drop_test(sharp)["acceleration_change"] / nominal - 1.0) < 0.02
+    spread = _drop_test(shorter)["acceleration_change"] / nominal - 1.0
+    assert 0.0 < spread < 0.20
+    assert 0.05 + spread <= 0.25

@@ -159,3 +159,65 @@ def test_malformed_cases_are_input_errors_not_failures(tmp_path, change, message
     assert r.returncode == 2 and "Traceback" not in r.stderr
     err = r.stderr.replace("\n", "")
     assert message in err and "bad.toml" in err
+
+
+def test_seed_drop_test_is_a_measured_case_through_simulate():
+    """Seed 000 §4.2's drop test (Fig. 4.7) runs through the cushion-drop scenario users run and
+    lands in its stated band: 2.2 g change of acceleration, most speed lost within ~1.00 in."""
+    from hydroservo.validation.cases import default_measured_cases_path
+
+    (r,) = [r for r in run_cases([default_measured_cases_path()]) if r.id == "seed000-4.2-cushion-drop-test"]
+    assert r.status == "pass", r.message
+    assert r.kind == "measured" and r.calc == "simulate cushion-drop"
+    checks = {c.quantity: c for c in r.checks}
+    assert checks["acceleration_change"].expected == pytest.approx(2.2 * 9.80665)
+    assert checks["acceleration_change"].rel_error < 0.25
+    assert checks["velocity_loss_travel"].expected == pytest.approx(0.0254)
+    assert checks["velocity_loss_travel"].rel_error < 0.30
+
+
+SIMULATED_CASE = """
+[[case]]
+id = "rig.drop"
+kind = "measured"
+simulate = "cushion-drop"
+design = "{design}"
+params = {{ load = "3950 lbf", entry_velocity = "20.5 in/s", drive = "{drive}" }}
+[[case.expect]]
+quantity = "{quantity}"
+value = "{value}"
+rel_tol = 0.05
+"""
+
+
+@pytest.mark.parametrize("change, fragment", [
+    (dict(design="no-such-design.toml"), "no such file"),
+    (dict(drive="sideways"), "drive"),
+    (dict(quantity="bounce_height"), None),
+])
+def test_simulated_case_errors_name_the_case(tmp_path, change, fragment):
+    from conftest import S500_PATH
+
+    from hydroservo.errors import DesignFileError
+
+    fields = dict(design=str(S500_PATH), drive="none", quantity="acceleration_change", value="1.5 g_n") | change
+    f = tmp_path / "cases.toml"
+    f.write_text(SIMULATED_CASE.format(**fields))
+    if fragment is None:  # a metric the scenario does not have: the case fails, saying so
+        (r,) = run_cases([f])
+        assert r.status == "fail" and "has no output 'bounce_height'" in r.message
+        return
+    with pytest.raises(DesignFileError, match="rig.drop") as exc:
+        run_cases([f])
+    assert fragment in str(exc.value)
+
+
+def test_simulated_case_fails_outside_its_band(tmp_path):
+    """A gravity-only drop (drive=none) of the rig is far from a 3 g record: the case fails, exit 1."""
+    from conftest import S500_PATH
+
+    f = tmp_path / "cases.toml"
+    f.write_text(SIMULATED_CASE.format(design=S500_PATH, drive="none", quantity="acceleration_change", value="3 g_n"))
+    r = subprocess.run(CLI + ["validate", str(f)], capture_output=True, text=True)
+    assert r.returncode == 1, r.stderr
+    assert "FAIL" in r.stdout

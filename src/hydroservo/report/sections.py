@@ -1385,7 +1385,8 @@ def validation_section(ctx: Context) -> Section:
     if mine:
         s.blocks.append(note(f"The design file names seed {', '.join(seeds)}: its published numbers, each next to ours. "
                              "'expected' is the correct value of the seed's formula (it differs from the printed number "
-                             "where the seed rounded or slipped); 'ours' is hydroservo's calculation on the seed's inputs; "
+                             "where the seed rounded or slipped, and for a measured case the hardware's record); 'ours' is "
+                             "hydroservo's calculation on the seed's inputs, or its simulation of the seed's test rig; "
                              "'this design' is the same quantity from this design file's analysis, where it has one."))
     else:
         s.blocks.append(note("This design is not one of the seed designs: the table checks the calculations against "

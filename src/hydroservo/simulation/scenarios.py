@@ -411,8 +411,15 @@ def _cushion_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
     w_stop = np.trapezoid(r.column("force_stop")[sl] * vv, tt)
     ke0, ke1 = 0.5 * mass * v[0] ** 2, 0.5 * mass * v[stop_idx] ** 2
     supplied = ke0 - ke1 + w_load + w_drive - w_fric + w_stop
+    decel = -sign * acc[sl]
     return {
-        "peak_deceleration": float(np.max(-sign * acc[sl])),
+        "peak_deceleration": float(np.max(decel)),
+        # the quantities of a drop-test record (seed 000 §4.2, Fig. 4.7): the change of acceleration
+        # from the approach to the peak, the trapped pressure's rise above its value at entry, and
+        # the travel over which the piston loses most of its speed (from 90 % to 10 % of entry)
+        "acceleration_change": float(np.max(decel) - decel[0]),
+        "pressure_rise": float(np.max(pc) - pc[0]),
+        "velocity_loss_travel": _velocity_loss_travel(x[sl], sign * v[sl], v_in),
         "peak_cushion_pressure": float(np.max(pc)),
         "cushioning_time": float(t[stop_idx]),
         "absorbed_energy": float(absorbed),
@@ -426,6 +433,29 @@ def _cushion_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
         "travel_in_cushion": float(abs(x[stop_idx] - x[0])),
         "peak_port_pressure": float(np.max(pl)),
     }
+
+
+def _velocity_loss_travel(x: np.ndarray, speed: np.ndarray, v_in: float, hi: float = 0.9, lo: float = 0.1) -> float:
+    """Travel between the first samples at which ``speed`` falls below ``hi`` and below ``lo`` times
+    ``v_in`` (linear interpolation between samples); the whole recorded travel past the first
+    crossing where the speed never falls below ``lo``."""
+
+    def crossing(frac: float) -> float | None:
+        below = np.flatnonzero(speed < frac * v_in)
+        if below.size == 0:
+            return None
+        i = int(below[0])
+        if i == 0:
+            return float(x[0])
+        s0, s1 = speed[i - 1], speed[i]
+        w = (s0 - frac * v_in) / (s0 - s1) if s0 != s1 else 1.0
+        return float(x[i - 1] + w * (x[i] - x[i - 1]))
+
+    x_hi = crossing(hi)
+    if x_hi is None:
+        return 0.0
+    x_lo = crossing(lo)
+    return abs((x_lo if x_lo is not None else float(x[-1])) - x_hi)
 
 
 @scenario("cushion-drop", "seed 000 §4.2: the piston driven into an end cushion", [

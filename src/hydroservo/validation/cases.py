@@ -4,6 +4,13 @@ Each ``[[case]]`` names a ``calc``, gives its ``inputs`` as quantity strings and
 lists ``expect`` entries (quantity, value, rel_tol or abs_tol, optional
 seed_value).  The calc and its input names are the interface: any file in this
 format runs through the same registered calculations users call.
+
+A case may instead name a scenario, ``simulate = "cushion-drop"``, with a
+``design`` file (relative to the cases file, or to the checkout the package runs
+from) and the scenario's ``params`` as quantity strings: its ``expect`` entries
+are the scenario's metrics (the names ``simulate --json`` prints), computed by
+the same :func:`hydroservo.simulation.scenarios.simulate` users run.  These are
+the seeds' measurements on hardware (``kind = "measured"``).
 """
 
 from __future__ import annotations
@@ -52,6 +59,15 @@ def default_cases_path() -> Path:
     return Path(str(resources.files("hydroservo") / "data" / "seed-cases.toml"))
 
 
+def default_measured_cases_path() -> Path:
+    """The seeds' hardware measurements, checked by simulation (bundled with the package)."""
+    return Path(str(resources.files("hydroservo") / "data" / "measured-cases.toml"))
+
+
+#: The checkout the package runs from (examples/ and benchmarks/ live there).
+PROJECT_ROOT = Path(__file__).resolve().parents[3]
+
+
 def load_cases(path: str | Path) -> list[dict]:
     """Read a cases file and check its structure (exit-2 errors name the case and field)."""
     from hydroservo.design.toml_file import read_toml
@@ -68,9 +84,12 @@ def load_cases(path: str | Path) -> list[dict]:
         if not isinstance(case, dict):
             problems.append(f"{where} must be a table")
             continue
-        for key in ("id", "calc"):
+        keys = ("id", "simulate", "design") if "simulate" in case else ("id", "calc")
+        for key in keys:
             if not isinstance(case.get(key), str) or not case.get(key):
                 problems.append(f"{where}.{key} = {case.get(key)!r} must be a non-empty string")
+        if "simulate" in case and not isinstance(case.get("params", {}), dict):
+            problems.append(f"{where}.params must be a table of scenario parameters")
         if case.get("id") in seen:
             problems.append(f"{where}.id = {case.get('id')!r} is used twice")
         seen.add(case.get("id"))
@@ -147,7 +166,10 @@ def _compare(exp: Any, got: Any, rel_tol: float | None, abs_tol: float | None) -
     return (ok, rel_err, abs_err)
 
 
-def run_case(case: dict) -> CaseResult:
+def run_case(case: dict, base: Path | None = None) -> CaseResult:
+    """Run one case; ``base`` is the folder of its cases file (a simulated case's design is found there)."""
+    if "simulate" in case:
+        return run_simulation_case(case, base)
     cid, name = case["id"], case["calc"]
     res = CaseResult(cid, name, "pass", kind=case.get("kind", ""), section=case.get("section", ""), seed=case.get("seed", ""))
     if name in PENDING_CALCS and name not in registry.all_calcs():
@@ -163,14 +185,21 @@ def run_case(case: dict) -> CaseResult:
     except HydroservoError as exc:
         res.status, res.message = "fail", str(exc)
         return res
+    units_of = {o.name: o.unit for o in spec.outputs_by_name.values()}
+    _check_expectations(res, case, outputs, units_of, f"calc '{name}'")
+    return res
+
+
+def _check_expectations(res: CaseResult, case: dict, outputs: dict, units_of: dict[str, str], what: str) -> None:
+    """Compare each ``expect`` entry of ``case`` with ``outputs`` (SI) into ``res``."""
+    cid = case["id"]
     for e in case["expect"]:
         qname = e["quantity"]
-        out_spec = spec.outputs_by_name.get(qname)
-        if out_spec is None or qname not in outputs:
+        if qname not in units_of or qname not in outputs or outputs[qname] is None:
             res.checks.append(Check(qname, e["value"], None, "", False, None, None, "", e.get("seed_value")))
-            res.message = f"calc '{name}' has no output '{qname}'"
+            res.message = f"{what} has no output '{qname}'"
             continue
-        unit = out_spec.unit
+        unit = units_of[qname]
         try:
             exp = _to_si(e["value"], unit, f"{cid}.expect.{qname}")
             seed = _to_si(e["seed_value"], unit, f"{cid}.expect.{qname}.seed_value") if "seed_value" in e else None
@@ -183,17 +212,52 @@ def run_case(case: dict) -> CaseResult:
         res.checks.append(Check(qname, exp, outputs[qname], unit, ok, rel, ab, tol_txt, seed))
     if not all(c.passed for c in res.checks):
         res.status = "fail"
+
+
+def _case_design(case: dict, base: Path | None) -> Path:
+    rel = Path(case["design"])
+    for folder in ([base] if base is not None else []) + [PROJECT_ROOT]:
+        p = rel if rel.is_absolute() else folder / rel
+        if p.is_file():
+            return p
+    raise DesignFileError(f"case {case['id']}", [f"design = {case['design']!r}: no such file next to the cases file "
+                                                 f"or in the checkout ({PROJECT_ROOT})"])
+
+
+def run_simulation_case(case: dict, base: Path | None = None) -> CaseResult:
+    """A measured case: the scenario ``case['simulate']`` on ``case['design']``, metrics against the record."""
+    from hydroservo.design.loader import load_design
+    from hydroservo.simulation.run import METRIC_UNITS
+    from hydroservo.simulation.scenarios import SCENARIOS, simulate
+
+    cid, name = case["id"], case["simulate"]
+    res = CaseResult(cid, f"simulate {name}", "pass", kind=case.get("kind", ""), section=case.get("section", ""),
+                     seed=case.get("seed", ""))
+    if name not in SCENARIOS:
+        raise DesignFileError(f"case {cid}", [f"simulate = {name!r} is not a scenario (scenarios: {', '.join(SCENARIOS)})"])
+    design = load_design(_case_design(case, base))
+    try:
+        SCENARIOS[name].convert(case.get("params", {}))
+    except InputError as exc:
+        raise DesignFileError(f"case {cid}", [f"params: {exc}"]) from None
+    try:
+        r = simulate(design, name, case.get("params", {}), rtol=float(case.get("rtol", 1e-6)))
+    except HydroservoError as exc:
+        res.status, res.message = "fail", str(exc)
+        return res
+    _check_expectations(res, case, r.metrics, {k: u or "dimensionless" for k, u in METRIC_UNITS.items()},
+                        f"scenario '{name}'")
     return res
 
 
 def run_cases(paths: list[str | Path] | None = None) -> list[CaseResult]:
     """Run every case of the given files (default: the bundled seed cases)."""
-    files = [Path(p) for p in paths] if paths else [default_cases_path()]
+    files = [Path(p) for p in paths] if paths else [default_cases_path(), default_measured_cases_path()]
     results: list[CaseResult] = []
     for f in files:
         for case in load_cases(f):
             try:
-                results.append(run_case(case))
+                results.append(run_case(case, f.parent))
             except DesignFileError as exc:  # a malformed case: name the file and the case
                 raise DesignFileError(str(f), [f"{exc.path}: {p}" for p in exc.problems]) from None
     return results

@@ -216,7 +216,7 @@ def test_sizing_metric_per_land_example_by_hand():
     r70 = run("valve_sizing", {**inputs, "rated_pressure_drop": "70 bar", "rated_drop_convention": "total"})
     assert r70["valve.required_rated_flow"] == pytest.approx(q_r, rel=1e-12)
     # and the steady solver at full opening reaches 0.3 m/s with that valve
-    k = v.land_coefficient_from_rating(q_r, 35 * BAR, 1.0, per_land=True)
+    k = v.land_coefficient_from_rating(q_r, 35 * BAR, 1.0, "per_land")
     assert v.four_way_steady_flow(1.0, 140 * BAR, 210 * BAR, 0.0, r_a, k, k)[0] == pytest.approx(q1, rel=1e-9)
 
 
@@ -262,10 +262,29 @@ def test_position_accuracy_by_hand():
 
 
 def test_rating_conversions_invert():
-    for per_land in (False, True):
+    for convention in v.RATING_CONVENTIONS:
         for m in (1.0, 0.49):
-            k = v.land_coefficient_from_rating(63 * GPM, 1000 * PSI, 0.6e-3, per_land, m)
-            assert v.rated_flow_from_land_coefficient(k, 0.6e-3, 1000 * PSI, per_land, m) == pytest.approx(63 * GPM)
+            k = v.land_coefficient_from_rating(63 * GPM, 1000 * PSI, 0.6e-3, convention, m)
+            assert v.rated_flow_from_land_coefficient(k, 0.6e-3, 1000 * PSI, convention, m) == pytest.approx(63 * GPM)
+
+
+def test_matched_actuator_rating_is_the_seeds_flow_law_on_the_matched_jack():
+    """A rating in the matched-actuator convention makes seed 000 eqs. 5.2-5.3 hold for the jack the
+    ports are matched to: Q = Q_r sqrt(dp_v / dp_r), dp_v = ps - p_L - p_3, into the cap at full
+    opening (no return pressure).  The seed's §6.5: 84 gpm at 34 % of 1,500 psi gives 60 gpm,
+    24 in/s on 9.62 in^2."""
+    r, m = 2.04, 1 / 2.04
+    a1 = 9.62 * 0.0254**2
+    ps, f = 1500 * PSI, 0.66 * 1500 * PSI
+    vel = v.velocity_with_rated_flow(84 * GPM, a1, ps, f, 1000 * PSI, 0.0, r, m, "matched_actuator")
+    assert vel * a1 == pytest.approx(84 * GPM * math.sqrt((ps - f) / (1000 * PSI)), rel=1e-12)
+    assert vel * a1 / GPM == pytest.approx(60.0, rel=0.01)
+    assert vel / 0.0254 == pytest.approx(24.0, rel=0.01)
+    # a symmetric valve: the matched-actuator and shorted-port ratings are one
+    assert v.rating_edge_factor("matched_actuator", 1.0) == pytest.approx(v.rating_edge_factor("total", 1.0))
+    # read as a shorted-port rating the same 84 gpm is a larger spool: 2.273 / 1.221 times the edge
+    assert v.rating_edge_factor("total", 0.49) / v.rating_edge_factor("matched_actuator", 0.49) == pytest.approx(
+        math.sqrt(1 + 0.49**2) / 0.49 / math.sqrt(1.49), rel=1e-12)
 
 
 def test_kernels_compile_with_numba():

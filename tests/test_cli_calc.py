@@ -35,8 +35,30 @@ def test_series500_reproduces_seed_sections(s500):
     assert q["bearing.force"] == pytest.approx(2641 * lbf, rel=0.012)
     assert q["cushion.peak_pressure"] == pytest.approx(1046 * psi, rel=5e-3)
     assert q["valve.port_area_ratio"] == pytest.approx(0.49, rel=5e-3)
-    assert q["performance.max_velocity"] == pytest.approx(24.0 * inch, rel=3e-3)
     assert q["washout.cue_duration"] == pytest.approx(0.100, rel=1e-3)
+
+
+def test_series500_max_velocity_from_its_valve_under_the_seeds_assumptions():
+    """Seed 000 §6.5: Q = 60 gpm, v = 231 / 9.62 = 24.0 in/s, from the Pegasus 1282's 84 gpm at the 34 %
+    of 1,500 psi the load leaves (no return pressure, no leakage, no friction).  The design file's
+    valve under those assumptions gives the seed's number; with its 100 psi return (§4.2) and the
+    bearings' and valve's leakage the same valve reaches 7 % less."""
+    import tomllib
+
+    from hydroservo.design.loader import parse_design
+
+    with open(SERIES500, "rb") as f:
+        raw = tomllib.load(f)
+    raw["supply"]["return_pressure"] = "0 psi"
+    raw["servovalve"]["null_leakage"] = "0 gpm"
+    raw["load"]["coulomb_friction"] = "0 lbf"
+    raw.pop("bearings", None)
+    seed = analyse(parse_design(raw))
+    inch, gpm = 0.0254, 3.785411784e-3 / 60
+    assert seed.value("performance.max_velocity") == pytest.approx(24.0 * inch, rel=3e-3)
+    assert seed.value("performance.valve_flow") == pytest.approx(60 * gpm, rel=3e-3)
+    design = analyse(load_design(SERIES500)).value("performance.max_velocity")
+    assert design / seed.value("performance.max_velocity") == pytest.approx(0.928, abs=0.005)
 
 
 def test_series500_minimum_natural_frequency_location(s500):
@@ -52,7 +74,9 @@ def test_requirements_are_checked(s500):
     names = {r.name: r for r in s500.requirements}
     # the seed's tie-rod data give a Soderberg factor of 3.84 < 4 (docs/physics/structure.md)
     assert not names["min_safety_factor:tie_rods.safety_factor_soderberg"].passed
-    assert names["velocity"].passed
+    # §6.5's velocity with the 100 psi return and the leakage: 22.3 in/s against the 24 in/s of §2.1
+    vel = names["velocity"]
+    assert not vel.passed and vel.value / vel.limit == pytest.approx(0.928, abs=0.005)
     assert any("Soderberg" in w for w in s500.warnings)
 
 

@@ -180,7 +180,7 @@ def test_runaway_into_the_rod_end_warns_with_the_structure_margins():
     """A hard-over extension reaches the rod-end stop: the run reports the impact and judges the
     rod load and the chamber pressure against the foundation calculations' allowables."""
     d = parse_design(_s500_raw())
-    r = simulate(d, "runaway", {"direction": "extend"}, duration=0.8)
+    r = simulate(d, "runaway", {"direction": "extend"}, duration=1.5)
     m = r.metrics
     assert m["stop_contacts"] >= 1 and m["impact_velocity"] > 0.0
     assert any("hard stop reached at the rod end" in w for w in r.warnings)

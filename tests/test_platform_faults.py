@@ -147,7 +147,11 @@ def test_runaway_extends_into_the_stop(p500):
     # limited by their 2,000 psi setting but by the spear, far above it in a full-flow runaway
     relief = p500.actuators[0].supply.relief_pressure
     assert m["peak_cushion_pressure"] > 2.0 * relief
-    assert m["peak_fault_leg_velocity"] > 1.0                            # full valve flow, > 40 in/s
+    # full valve flow: faster than under §6.5's load (66 % of supply), slower than with no load at all
+    from hydroservo.analysis import analyse
+
+    v_65 = analyse(p500.actuators[0]).value("performance.max_velocity")
+    assert v_65 < m["peak_fault_leg_velocity"] < ch.get("valve_velocity_gain")
     _check_structural_metrics(r)
     assert m["structural_pass"] == 0.0                                   # the stop impact breaks the limits
 

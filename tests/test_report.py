@@ -140,18 +140,19 @@ def test_design_strings_escaped(report):
 def test_failing_requirement_at_the_top(report):
     html = report["html"]
     # the Series 500 tie-rod Soderberg factor is 3.84 against the 4:1 requirement (seed 000 §2.1, §2.2.1),
-    # and the simulated cushion runaways (§4.0) overload the rod (cap end) and the body (rod end)
+    # the simulated cushion runaways (§4.0) overload the rod (cap end) and the body (rod end), and the
+    # Pegasus 1282 with the 100 psi return reaches 22.3 of the 24 in/s under §6.5's load
     banner = html.index('id="requirements-failed"')
     assert banner < html.index('id="design"') and banner < html.index('id="warnings"')
     block = html[banner:html.index("</div>", banner)]
     n_req = len(report["json"]["analysis"]["requirements"])
-    assert "tie-rod fatigue (Soderberg) safety factor" in block and f"3 of {n_req} requirements NOT met" in block
+    assert "tie-rod fatigue (Soderberg) safety factor" in block and f"4 of {n_req} requirements NOT met" in block
     assert "runaway into the cap-end cushion" in block
     table = html[html.index("Requirements (failures first)"):]
     first_row = table[table.index("<tbody>"):table.index("</tr>", table.index("<tbody>"))]
     assert "FAIL" in first_row and "soderberg" in first_row
     assert report["json"]["failed_requirements"] == ["min_safety_factor:tie_rods.safety_factor_soderberg",
-                                                     "cushion_runaway:cap:rod_load",
+                                                     "velocity", "cushion_runaway:cap:rod_load",
                                                      "cushion_runaway:rod:chamber_pressure"]
 
 
@@ -162,7 +163,8 @@ def test_passing_design_shows_no_failure(tmp_path):
     from hydroservo.report import sections as S
 
     p = tmp_path / "relaxed.toml"
-    p.write_text(S500_PATH.read_text(encoding="utf-8").replace("min_safety_factor = 4", "min_safety_factor = 3"))
+    p.write_text(S500_PATH.read_text(encoding="utf-8").replace("min_safety_factor = 4", "min_safety_factor = 3")
+                 .replace('velocity = "24 in/s"', 'velocity = "22 in/s"'))
     d = load_design(p)
     a = analyse(d)
     ctx = S.Context(d, a, derive(d), "si")
@@ -288,7 +290,9 @@ def test_bode_bandwidth_point(report):
 
 def test_performance_and_washout_seed_values(report):
     dp = _points(report, "fig-performance")["design"]
-    assert dp["max_velocity"] == pytest.approx(24 * INCH, rel=3e-3)  # seed 000 §6.5
+    # seed 000 §6.5's 24 in/s from the Pegasus 1282, less the 100 psi return and the leakage (7 %;
+    # test_cli_calc checks the seed's number under the seed's assumptions)
+    assert dp["max_velocity"] / (24 * INCH) == pytest.approx(0.928, abs=0.005)
     assert dp["velocity_corner"] == pytest.approx(dp["max_velocity"] / dp["max_displacement"] / (2 * math.pi), rel=1e-12)
     c = _csv(report, "fig-performance")
     assert np.nanmax(c["performance: velocity [m/s]"]) == pytest.approx(dp["max_velocity"], rel=1e-6)

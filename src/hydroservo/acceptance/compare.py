@@ -34,7 +34,8 @@ def variant(model: PlatformModel, name: str) -> PlatformModel:
     if name == "symmetric-valve":
         sv = model.platform.actuators[0].servovalve
         m.set_channel("port_ratio", 1.0)
-        m.set_channel("k_land", land_coefficient_from_rating(sv.rated_flow, sv.rated_pressure_drop, 1.0, False, 1.0))
+        m.set_channel("k_land", land_coefficient_from_rating(sv.rated_flow, sv.rated_pressure_drop, 1.0,
+                                                             sv.rated_flow_convention, 1.0))
         return m
     from hydroservo.errors import InputError
 

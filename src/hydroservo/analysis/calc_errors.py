@@ -40,12 +40,12 @@ DERIVED_FROM: dict[str, str] = {
 #: SI unit symbols the calculations print in their messages, longest first.
 _SI_IN_TEXT = re.compile(
     r"(?<![\w.])(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?) "
-    r"(m\*\*3/s|m\*\*2|m\*\*3|m/s\*\*2|m/s|N\*m|Pa|N|kg|m)(?![\w*/])")
+    r"(m(?:\*\*|\^)3/s|m(?:\*\*|\^)2|m(?:\*\*|\^)3|m/s(?:\*\*|\^)2|m/s|N\*m|Pa|N|kg|m)(?![\w*/^])")
 
 
-def si_text_in_units(text: str) -> str:
-    """``text`` with every "<number> <SI unit>" shown as US customary [SI]."""
-    return _SI_IN_TEXT.sub(lambda m: format_quantity(float(m.group(1)), m.group(2)), text)
+def si_text_in_units(text: str, system: str = "both") -> str:
+    """``text`` with every "<number> <SI unit>" shown in ``system`` (``both``: US customary [SI])."""
+    return _SI_IN_TEXT.sub(lambda m: format_quantity(float(m.group(1)), m.group(2).replace("^", "**"), system), text)
 
 
 def design_values(design: BaseModel, prefix: str = "") -> dict[str, float]:

@@ -226,18 +226,46 @@ def beam_sections(d: Design, x: Derived) -> list[SectionResult]:
     return [sec]
 
 
-def valve_flow_at_max_velocity(d: Design, x: Derived) -> float:
-    """Valve flow into the cap at full opening with the load taking its dynamic share
-    of supply (seed 000 §6.5, load pressure = fraction x supply), through the
-    asymmetric four-way valve model of hydroservo.calcs.valve; or the design's value."""
-    from hydroservo.calcs.valve import velocity_with_rated_flow
+def _hardover_velocity(d: Design, x: Derived, force: float) -> float:
+    """Steady extension velocity at full opening against ``force`` (N, opposing the motion) of
+    :func:`hydroservo.calcs.hardover.steady_full_opening`: the asymmetric valve in the design's
+    rating convention, less the bearings' and the valve's null leakage, against the friction
+    and the bearings' film damping beside ``force``; 0 where the load stalls the jack."""
+    from hydroservo.analysis.losses import bearing_terms, null_leakage_conductance
+    from hydroservo.calcs.hardover import steady_full_opening
+    from hydroservo.calcs.valve import land_coefficient_from_rating
 
-    pf, sv, ps = d.performance, d.servovalve, d.supply.pressure
+    from hydroservo.calcs.valve import metered_edge_pressure_drop
+
+    sv = d.servovalve
+    if metered_edge_pressure_drop(d.supply.pressure, d.supply.return_pressure, force / x.cap_area, x.area_ratio,
+                                  sv.port_area_ratio) <= 0.0:
+        return 0.0  # the load stalls the jack (as velocity_with_rated_flow)
+    film, g_cap, g_rod, g_int = bearing_terms(d, x)
+    k = land_coefficient_from_rating(sv.rated_flow, sv.rated_pressure_drop, 1.0, sv.rated_flow_convention,
+                                     sv.port_area_ratio)
+    v, _p1, _p2 = steady_full_opening(k, sv.port_area_ratio, x.cap_area, x.rod_end_area, d.supply.pressure,
+                                      d.supply.return_pressure, force, d.load.coulomb_friction,
+                                      d.load.viscous_friction + film, null_leakage_conductance(d), g_cap, g_rod, g_int)
+    return v
+
+
+def static_load_force(d: Design, x: Derived) -> float:
+    """The load opposing extension at constant velocity: the weight's axial share less the
+    constant external force (the simulator's f_load at rest, springs at mid-stroke)."""
+    ld = d.load
+    g_axial = {"vertical": x.gravity, "horizontal": 0.0}.get(ld.orientation, x.gravity * math.cos(ld.inclination))
+    return x.load_mass * g_axial - ld.external_force
+
+
+def valve_flow_at_max_velocity(d: Design, x: Derived) -> float:
+    """Flow into the cap at full opening with the load taking its dynamic share of supply
+    (seed 000 §6.5: load pressure = fraction x supply), A1 times :func:`_hardover_velocity`
+    at that load; or the design's ``performance.valve_flow``."""
+    pf = d.performance
     if pf.valve_flow is not None:
         return pf.valve_flow
-    v = velocity_with_rated_flow(sv.rated_flow, x.cap_area, ps, pf.dynamic_pressure_fraction * ps,
-                                 sv.rated_pressure_drop, d.supply.return_pressure, x.area_ratio, sv.port_area_ratio)
-    return v * x.cap_area
+    return _hardover_velocity(d, x, pf.dynamic_pressure_fraction * d.supply.pressure * x.cap_area) * x.cap_area
 
 
 def bearing_sections(d: Design, x: Derived) -> list[SectionResult]:
@@ -347,14 +375,15 @@ def valve_sections(d: Design, x: Derived, resonance: float | None) -> list[Secti
     parts.append(_section("valve", "", "valve_sizing", dict(
         piston_area=x.cap_area, velocity=v_req, supply_pressure=ps,
         load_pressure_fraction=d.performance.dynamic_pressure_fraction, rated_pressure_drop=sv.rated_pressure_drop,
-        return_pressure=pr, annulus_area=x.rod_end_area, port_area_ratio=sv.port_area_ratio, rated_flow=sv.rated_flow,
+        rated_drop_convention=sv.rated_flow_convention, return_pressure=pr, annulus_area=x.rod_end_area, port_area_ratio=sv.port_area_ratio, rated_flow=sv.rated_flow,
         valve_90deg_frequency=sv.phase_90_frequency or 0.0, load_resonant_frequency=resonance or 0.0,
         required_frequency_ratio=d.requirements.valve_frequency_ratio or 2.0),
         only=lambda n: n not in ("valve.frequency_ok",) and not (n.startswith("valve.frequency") and not (sv.phase_90_frequency and resonance))))
     if sv.spool_stroke is not None:
         lap = sum((sv.lap.p_a, sv.lap.a_t, sv.lap.p_b, sv.lap.b_t)) / 4.0
         parts.append(_section("valve", "", "valve_null", dict(
-            rated_flow=sv.rated_flow, rated_pressure_drop=sv.rated_pressure_drop, spool_stroke=sv.spool_stroke, lap=lap,
+            rated_flow=sv.rated_flow, rated_pressure_drop=sv.rated_pressure_drop,
+            rated_drop_convention=sv.rated_flow_convention, spool_stroke=sv.spool_stroke, lap=lap,
             supply_pressure=ps, return_pressure=pr, density=x.fluid.density)))
     return [_merge(f"Servovalve {sv.model}".strip() + " (seed 000 §5)", "valve", parts)]
 
@@ -370,7 +399,23 @@ def performance_sections(d: Design, x: Derived) -> list[SectionResult]:
         stroke=stroke, bulk_modulus=x.fluid.effective_bulk_modulus,
         dynamic_pressure_fraction=pf.dynamic_pressure_fraction, gravity=x.gravity,
         static_force=0.0 if d.load.orientation == "horizontal" else None))
-    perf.items.insert(0, Item("performance.valve_flow", "valve flow at maximum velocity", q, "m**3/s", None))
+    perf.items.insert(0, Item("performance.valve_flow", "flow into the cap at maximum velocity (valve at full opening "
+                                                        "under the dynamic share of supply, less leakage)", q, "m**3/s", None))
+    v_req = d.requirements.velocity
+    if v_req is not None and pf.valve_flow is None and q / x.cap_area < v_req:
+        v = q / x.cap_area  # SI text: the CLI and the report show it in the user's units
+        perf.warnings.append(
+            f"the servovalve ({sv.model or 'rated'} {sv.rated_flow:.6g} m**3/s at {sv.rated_pressure_drop:.6g} Pa, "
+            f"{sv.rated_flow_convention}) reaches {v:.6g} m/s at full opening under the §6.5 load "
+            f"({pf.dynamic_pressure_fraction:g} x supply) with the return at {d.supply.return_pressure:.6g} Pa and the "
+            f"bearing and null leakage; requirements.velocity {v_req:.6g} m/s needs about "
+            f"{sv.rated_flow * v_req / v:.6g} m**3/s in the same convention, a lower return pressure or a smaller "
+            f"dynamic_pressure_fraction")
+    f_static = static_load_force(d, x)
+    if f_static < d.supply.pressure * x.cap_area:
+        perf.items.append(Item("performance.hardover_velocity", "steady velocity at full opening under the static load "
+                                                                "(extending: weight, constant force, friction, leakage)",
+                               _hardover_velocity(d, x, f_static), "m/s", None))
     lin = _section("model", "Linear servo model at mid-stroke (seed 000 §6.1-6.4)", "servo_linear_model", dict(
         load_mass=x.load_mass, cap_area=x.cap_area, rod_end_area=x.rod_end_area, stroke=c.stroke,
         bulk_modulus=x.fluid.effective_bulk_modulus, supply_pressure=ps, rated_flow=sv.rated_flow,

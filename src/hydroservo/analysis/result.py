@@ -37,8 +37,12 @@ class RequirementCheck:
     @property
     def failure_text(self) -> str:
         """The warning a failed check gives (``calc`` and the report list it)."""
-        return (f"requirement not met: {self.label} = {self.value:.4g} {self.unit} "
-                f"(limit {self.relation} {self.limit:.4g} {self.unit})")
+        def si(v: float) -> str:  # SI text; the CLI and the report show it in the user's units
+            return f"{v:.6g} {self.unit}".rstrip()
+
+        if not math.isfinite(self.value):
+            return f"requirement not met: {self.label} is undefined (limit {self.relation} {si(self.limit)})"
+        return f"requirement not met: {self.label} = {si(self.value)} (limit {self.relation} {si(self.limit)})"
 
     @property
     def passed(self) -> bool:

@@ -21,13 +21,24 @@ An edge passes q = k o sqrt(dp), with o its opening (m) and ``k`` the land flow
 coefficient k = Cd w sqrt(2/rho) (w: area gradient, slot width per unit
 stroke), unit m^2/(s Pa^0.5).
 
-Rated flow.  Servovalve manufacturers (Moog, and seed 000 Table 5.1: "rated flow
-@ 1000 psid") rate a valve at full stroke with the load ports shorted, at a
-*total* valve drop dp_r across the two metering edges in series (1000 psi =
-69 bar: 500 psi per land for a symmetric valve).  Proportional-valve makers
-(Bosch Rexroth, Parker) quote the flow at dp_r *per land* (35 bar per land =
-70 bar total).  Every function that takes a rating says which convention it
-uses; :func:`land_coefficient_from_rating` converts either.
+Rated flow.  A rating Q_r at a drop dp_r fixes the land coefficient of the
+supply-side edge, k x_max = Q_r F / sqrt(dp_r), with F set by how the rating
+was measured (:data:`RATING_CONVENTIONS`, :func:`rating_edge_factor`;
+docs/physics/servovalve.md, "Rated flow and its conventions"):
+
+* ``total`` - Moog, ISO 10770-1 and seed 000 Table 5.1's Moog 79-074 "rated
+  flow @ 1000 psid": full stroke, load ports shorted, dp_r across the two
+  metering edges in series (500 psi per land for a symmetric valve); for an
+  asymmetric valve (port area ratio m) the loop's net area is m / sqrt(1 + m^2);
+* ``per_land`` - proportional-valve makers (Bosch Rexroth, Parker): dp_r per
+  metering edge (35 bar per land = 70 bar total for a symmetric valve);
+* ``matched_actuator`` - the flow into the larger port of the differential
+  actuator the valve is matched to (r = 1/m), full stroke, at a valve drop
+  dp_v = p_s - p_L - p_3 of dp_r: the rating for which seed 000's own flow law
+  Q = Q_r (x / x_max) sqrt(dp_v / dp_r) (§5.1 eqs. 5.2-5.3) holds for that
+  actuator, as its §6.5 uses the Pegasus 1282's 84 gpm.
+
+For a symmetric valve (m = 1) ``total`` and ``matched_actuator`` coincide.
 
 All kernels are functions of floats (``math`` and numpy ufuncs only): they can
 be compiled with ``numba.njit`` for the simulator's right-hand side.
@@ -87,33 +98,46 @@ def rated_valve_flow(spool_fraction, valve_pressure_drop, rated_flow: float, rat
     return rated_flow * spool_fraction * np.sign(d) * np.sqrt(np.abs(d))
 
 
-def land_coefficient_from_rating(rated_flow: float, rated_pressure_drop: float, spool_stroke: float,
-                                 per_land: bool = False, port_area_ratio: float = 1.0) -> float:
-    """Land flow coefficient k (of the supply-side edge that feeds the driven
-    chamber) from a rating, so that one edge passes k x sqrt(dp).
+#: How a servovalve's rated flow was measured (see the module docstring).
+RATING_CONVENTIONS = ("total", "per_land", "matched_actuator")
 
-    * per-land rating: Q_r = k x_max sqrt(dp_r) -> k = Q_r / (x_max sqrt(dp_r));
-    * total-valve rating (load ports shorted, two edges k and m k in series):
-      Q_r = k x_max sqrt(dp_r) m / sqrt(1 + m^2); for a symmetric valve (m = 1)
-      each land takes dp_r / 2 and k = Q_r sqrt(2 / dp_r) / x_max.
+
+def rating_edge_factor(convention: str, port_area_ratio: float = 1.0) -> float:
+    """F in k x_max = Q_r F / sqrt(dp_r): the supply-side edge's land coefficient
+    at full stroke from a rating Q_r at dp_r, by convention (seed 000 §5.1, §5.5):
+
+    * ``total`` (load ports shorted, edges k and m k in series):
+      Q_r = k x_max sqrt(dp_r) m / sqrt(1 + m^2), F = sqrt(1 + m^2) / m
+      (sqrt 2 for a symmetric valve: each land takes dp_r / 2);
+    * ``per_land``: Q_r = k x_max sqrt(dp_r), F = 1;
+    * ``matched_actuator`` (flow into the cap of the matched actuator r = 1/m at
+      p_s - p_L - p_3 = dp_r; no load, p_3 = 0): the supply edge takes
+      dp_r / (1 + m) (:func:`metered_edge_pressure_drop` with r = 1/m), F = sqrt(1 + m).
 
     ``port_area_ratio`` m is the area of the edge in series with it (the
-    return-side edge of the other chamber) over its own (seed 000 §5.5).
-    """
-    if per_land:
-        return rated_flow / (spool_stroke * math.sqrt(rated_pressure_drop))
+    return-side edge of the other chamber) over its own (seed 000 §5.5)."""
     m = port_area_ratio
-    return rated_flow * math.sqrt(1.0 + m * m) / (m * spool_stroke * math.sqrt(rated_pressure_drop))
+    if convention == "per_land":
+        return 1.0
+    if convention == "total":
+        return math.sqrt(1.0 + m * m) / m
+    if convention == "matched_actuator":
+        return math.sqrt(1.0 + m)
+    raise InputError("rated_flow_convention", convention, f"is not a rating convention (one of {', '.join(RATING_CONVENTIONS)})")
+
+
+def land_coefficient_from_rating(rated_flow: float, rated_pressure_drop: float, spool_stroke: float,
+                                 convention: str = "total", port_area_ratio: float = 1.0) -> float:
+    """Land flow coefficient k (of the supply-side edge that feeds the driven
+    chamber) from a rating, so that one edge passes k x sqrt(dp):
+    k = Q_r F / (x_max sqrt(dp_r)), F from :func:`rating_edge_factor`."""
+    return rated_flow * rating_edge_factor(convention, port_area_ratio) / (spool_stroke * math.sqrt(rated_pressure_drop))
 
 
 def rated_flow_from_land_coefficient(land_coefficient: float, spool_stroke: float, rated_pressure_drop: float,
-                                     per_land: bool = False, port_area_ratio: float = 1.0) -> float:
+                                     convention: str = "total", port_area_ratio: float = 1.0) -> float:
     """Inverse of :func:`land_coefficient_from_rating`."""
-    k = land_coefficient * spool_stroke
-    if per_land:
-        return k * math.sqrt(rated_pressure_drop)
-    m = port_area_ratio
-    return k * m / math.sqrt(1.0 + m * m) * math.sqrt(rated_pressure_drop)
+    return land_coefficient * spool_stroke * math.sqrt(rated_pressure_drop) / rating_edge_factor(convention, port_area_ratio)
 
 
 def area_gradient(land_coefficient: float, discharge_coefficient: float, density: float) -> float:
@@ -383,7 +407,7 @@ def metered_edge_pressure_drop(supply_pressure: float, return_pressure: float, l
 
 def required_rated_flow(piston_area: float, velocity: float, supply_pressure: float, load_pressure: float,
                         rated_pressure_drop: float, return_pressure: float = 0.0, piston_area_ratio: float = 1.0,
-                        port_area_ratio: float = 1.0, per_land: bool = False) -> float:
+                        port_area_ratio: float = 1.0, convention: str = "total") -> float:
     """Rating a valve needs to move ``piston_area`` at ``velocity`` against a load
     pressure (load force / piston_area).
 
@@ -398,20 +422,22 @@ def required_rated_flow(piston_area: float, velocity: float, supply_pressure: fl
         raise InputError("load_pressure_fraction", load_pressure,
                          "leaves no pressure drop across the valve: the load stalls the actuator")
     k = piston_area * velocity / math.sqrt(s)  # land coefficient times full stroke
-    return rated_flow_from_land_coefficient(k, 1.0, rated_pressure_drop, per_land, port_area_ratio)
+    return rated_flow_from_land_coefficient(k, 1.0, rated_pressure_drop, convention, port_area_ratio)
 
 
 def velocity_with_rated_flow(rated_flow: float, piston_area: float, supply_pressure: float, load_pressure: float,
                              rated_pressure_drop: float, return_pressure: float = 0.0,
                              piston_area_ratio: float = 1.0, port_area_ratio: float = 1.0,
-                             per_land: bool = False) -> float:
+                             convention: str = "total") -> float:
     """Full-stroke steady velocity a valve of the given rating reaches (inverse of
-    :func:`required_rated_flow`)."""
+    :func:`required_rated_flow`): the supply edge's flow k x_max sqrt(s) over the
+    piston area, s = :func:`metered_edge_pressure_drop` (incompressible steady
+    state; no leakage, no port passage)."""
     s = metered_edge_pressure_drop(supply_pressure, return_pressure, load_pressure, piston_area_ratio,
                                    port_area_ratio)
     if s <= 0.0:
         return 0.0
-    k = land_coefficient_from_rating(rated_flow, rated_pressure_drop, 1.0, per_land, port_area_ratio)
+    k = land_coefficient_from_rating(rated_flow, rated_pressure_drop, 1.0, convention, port_area_ratio)
     return k * math.sqrt(s) / piston_area
 
 
@@ -468,7 +494,7 @@ NJIT_KERNELS = (
 # Registered calculations
 # ---------------------------------------------------------------------------
 
-_CONVENTIONS = ("total", "per_land")
+_CONVENTIONS = RATING_CONVENTIONS
 
 
 @calc(
@@ -534,7 +560,8 @@ def asymmetric_valve(piston_area_ratio: float, valve_port_area_ratio: float, sup
         N("load_pressure_fraction", default=2.0 / 3.0, doc="load force / (p_s piston_area)"),
         Q("rated_pressure_drop", "Pa", default=MOOG_RATED_DROP, doc="drop at which the valve is rated"),
         T("rated_drop_convention", _CONVENTIONS, default="total",
-          doc="'total': drop across the whole valve (Moog); 'per_land': per metering edge (Rexroth)"),
+          doc="'total': drop across the whole valve, load ports shorted (Moog); 'per_land': per metering edge "
+              "(Rexroth); 'matched_actuator': flow into the matched actuator at p_s - p_L - p_3 = the rated drop"),
         Q("return_pressure", "Pa", default=0.0),
         Q("annulus_area", "m**2", default=0.0, doc="area on the exhausting side (0: same as piston_area)"),
         N("port_area_ratio", default=1.0, doc="exhaust-side / supply-side land area of the valve"),
@@ -562,7 +589,6 @@ def valve_sizing(piston_area: float, velocity: float, supply_pressure: float, lo
                  rated_pressure_drop: float, rated_drop_convention: str, return_pressure: float,
                  annulus_area: float, port_area_ratio: float, rated_flow: float, valve_90deg_frequency: float,
                  load_resonant_frequency: float, required_frequency_ratio: float) -> dict:
-    per_land = rated_drop_convention == "per_land"
     r = piston_area / annulus_area if annulus_area > 0.0 else 1.0
     m = port_area_ratio
     f = load_pressure_fraction * supply_pressure
@@ -571,15 +597,15 @@ def valve_sizing(piston_area: float, velocity: float, supply_pressure: float, lo
         raise InputError("load_pressure_fraction", load_pressure_fraction,
                          "leaves no pressure drop across the valve: the load stalls the actuator")
     q_r = required_rated_flow(piston_area, velocity, supply_pressure, f, rated_pressure_drop, return_pressure,
-                              r, m, per_land)
+                              r, m, rated_drop_convention)
     q_moog = required_rated_flow(piston_area, velocity, supply_pressure, f, MOOG_RATED_DROP, return_pressure,
-                                 r, m, False)
+                                 r, m, "total")
     p1 = supply_pressure - s
     p2 = return_pressure + s / (r * m) ** 2
     v_c = 0.0
     if rated_flow > 0.0:
         v_c = velocity_with_rated_flow(rated_flow, piston_area, supply_pressure, f, rated_pressure_drop,
-                                       return_pressure, r, m, per_land)
+                                       return_pressure, r, m, rated_drop_convention)
     if valve_90deg_frequency > 0.0 and load_resonant_frequency > 0.0:
         ratio = frequency_ratio(valve_90deg_frequency, load_resonant_frequency)
         ok = 1.0 if ratio >= required_frequency_ratio else 0.0
@@ -634,8 +660,7 @@ def valve_sizing(piston_area: float, velocity: float, supply_pressure: float, lo
 def valve_null(rated_flow: float, rated_pressure_drop: float, rated_drop_convention: str, spool_stroke: float,
                lap: float, supply_pressure: float, return_pressure: float, discharge_coefficient: float,
                density: float) -> dict:
-    per_land = rated_drop_convention == "per_land"
-    k = land_coefficient_from_rating(rated_flow, rated_pressure_drop, spool_stroke, per_land)
+    k = land_coefficient_from_rating(rated_flow, rated_pressure_drop, spool_stroke, rated_drop_convention)
     dpv = supply_pressure - return_pressure
     u = max(-lap, 0.0)
     kp = 2.0 * dpv / u if u > 0.0 else 0.0

@@ -52,8 +52,10 @@ def render_analysis(console: Console, result, system: str) -> None:
     if result.source:
         console.print(f"source: {escape(result.source)}")
     warnings = result.warnings
+    from hydroservo.analysis.calc_errors import si_text_in_units
+
     for w in warnings:
-        console.print(f"[yellow]warning:[/] {escape(w)}")
+        console.print(f"[yellow]warning:[/] {escape(si_text_in_units(w, system))}")
     for section in result.sections:
         t = Table(title=escape(f"{section.title}  ({section.source})"), title_justify="left", show_header=True)
         t.add_column("quantity", overflow="fold")

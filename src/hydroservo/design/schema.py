@@ -310,7 +310,11 @@ class Servovalve(Section):
     model: str = Field("", description="maker and model")
     type: Literal["two-stage", "direct-drive", "single-stage"] = "two-stage"
     rated_flow: Flow = Field(description="rated flow at the rated pressure drop (no-load)")
-    rated_pressure_drop: Pressure = Field(description="valve pressure drop at which rated_flow is given (total, both lands)")
+    rated_pressure_drop: Pressure = Field(description="valve pressure drop at which rated_flow is given (in rated_flow_convention)")
+    rated_flow_convention: Literal["total", "per_land", "matched_actuator"] = Field(
+        "total", description="how rated_flow was measured: 'total' load ports shorted, drop across both edges (Moog, ISO 10770-1); "
+                             "'per_land' drop per metering edge (Rexroth, Parker); 'matched_actuator' flow into the actuator the "
+                             "ports are matched to at p_s - p_L - p_3 = rated drop (seed 000 eqs. 5.2-5.3, the Pegasus 1282)")
     rated_current: Current = Field(description="current for full rated flow")
     spool_stroke: Length | None = Field(None, description="spool travel at rated current")
     lap: Lap = Lap()
@@ -393,7 +397,7 @@ class Performance(Section):
 
     dynamic_pressure_fraction: Ratio = Field(0.66, description="fraction of supply available for acceleration (linear valve range)")
     design_stroke: Length | None = Field(None, description="stroke used for the performance diagram (default: cylinder stroke)")
-    valve_flow: Flow | None = Field(None, description="valve flow at maximum velocity (default: rated flow at the drop left by the dynamic pressure fraction)")
+    valve_flow: Flow | None = Field(None, description="flow into the cap at maximum velocity; default: the servovalve at full opening under the dynamic share of supply, less the bearing and null leakage (docs/physics/performance.md); a value here overrides the valve")
     moving_mass: Mass | None = Field(None, description="moving mass for the performance estimate (default: the load mass)")
     washout_acceleration: Acceleration | None = Field(None, description="constant wash-out acceleration (seed 000 §6.6)")
     cue_acceleration: Acceleration | None = Field(None, description="step acceleration cue to check against the stroke")

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from hydroservo import units
+from hydroservo.analysis.calc_errors import si_text_in_units
 from hydroservo.analysis.derived import Derived
 from hydroservo.analysis.result import Analysis, SectionResult
 from hydroservo.design.schema import Design
@@ -154,7 +155,7 @@ def summary_section(ctx: Context) -> Section:
     warnings = list(dict.fromkeys([*a.warnings, *ctx.warnings]))
     if warnings:
         s.blocks.append(h3("Warnings"))
-        s.blocks.append(Raw('<ul class="warnings" id="warnings">' + "".join(f"<li>{esc(w)}</li>" for w in warnings) + "</ul>"))
+        s.blocks.append(Raw('<ul class="warnings" id="warnings">' + "".join(f"<li>{esc(si_text_in_units(w, ctx.system))}</li>" for w in warnings) + "</ul>"))
     if reqs:
         rows = [(r.label, Raw(f"<code>{esc(r.name)}</code>"), val(r, r.value), f"{r.relation} {val(r, r.limit)}", badge(r.passed))
                 for r in reqs]

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hydroservo.analysis.derived import Derived, derive
-from hydroservo.calcs import bearings as _bearings  # noqa: F401  (registers conical_bearing)
+from hydroservo.analysis.losses import NULL_LEAKAGE_FRACTION, bearing_terms, null_leakage_conductance
 from hydroservo.calcs import registry
 from hydroservo.calcs.valve import land_coefficient_from_rating, velocity_with_rated_flow
 from hydroservo.design.schema import Cushion, Design
@@ -30,7 +30,7 @@ DEFAULTS = {
     "node_volume_floor": (1e-6, "m^3: smallest port/line node volume (a manifold passage always holds some oil)"),
     "port_drop_fraction": (0.01, "port passage sized for a 1 % supply drop at rated flow when cylinder.port_area is absent"),
     "port_cd": (0.7, "discharge coefficient of ports and cushion check valves"),
-    "null_leakage_fraction": (0.005, "servovalve null leakage 0.5 % of rated flow when servovalve.null_leakage is absent"),
+    "null_leakage_fraction": (NULL_LEAKAGE_FRACTION, "servovalve null leakage 0.5 % of rated flow when servovalve.null_leakage is absent"),
     "transition_fraction": (1e-3, "orifice laminar-turbulent transition at 0.1 % of supply pressure"),
     "port_transition_fraction": (1e-2, "port passages: transition at 1 % of their drop at rated flow"),
     "valve_frequency": (100.0, "Hz: spool natural frequency when neither natural_frequency nor phase_90_frequency is given"),
@@ -225,15 +225,14 @@ class Channel:
 
         # servovalve
         m = sv.port_area_ratio
-        put("k_land", land_coefficient_from_rating(sv.rated_flow, sv.rated_pressure_drop, 1.0, False, m))
+        put("k_land", land_coefficient_from_rating(sv.rated_flow, sv.rated_pressure_drop, 1.0, sv.rated_flow_convention, m))
         put("port_ratio", m)
         laps = (sv.lap.p_a, sv.lap.a_t, sv.lap.p_b, sv.lap.b_t)
         if any(laps) and sv.spool_stroke is None:
             raise InputError("servovalve.spool_stroke", None, "is needed to express the lap of each land as a fraction of the spool travel")
         for name, lap in zip(("lap_pa", "lap_at", "lap_pb", "lap_bt"), laps):
             put(name, lap / sv.spool_stroke if sv.spool_stroke else 0.0)
-        q_null = sv.null_leakage if sv.null_leakage is not None else _d("null_leakage_fraction") * sv.rated_flow
-        put("leak_coef", q_null / max(ps - pr, 1.0))
+        put("leak_coef", null_leakage_conductance(design))
         put("dp_transition", sv.transition_pressure or _d("transition_fraction") * ps)
         # the open port passage is a short, wide duct: laminar only at a much smaller drop
         put("dp_transition_port", _d("port_transition_fraction") * _d("port_drop_fraction") * ps)
@@ -257,7 +256,7 @@ class Channel:
         put("spring_x0", c.stroke / 2)
         put("damping", ld.damping)
         put("force_const", ld.external_force)
-        bearing_b, leak_cap, leak_rod, leak_int = _bearing_terms(design, x)
+        bearing_b, leak_cap, leak_rod, leak_int = bearing_terms(design, x)
         put("friction_model", L.FRICTION_LUGRE if ld.friction_model == "lugre" else L.FRICTION_STRIBECK)
         put("coulomb", ld.coulomb_friction)
         put("stiction", ld.stiction_friction if ld.stiction_friction is not None else ld.coulomb_friction)
@@ -307,7 +306,8 @@ class Channel:
 
         # controller (seed 000 §6.7)
         ctl = design.control
-        v_gain = velocity_with_rated_flow(sv.rated_flow, x.cap_area, ps, 0.0, sv.rated_pressure_drop, pr, x.area_ratio, m)
+        v_gain = velocity_with_rated_flow(sv.rated_flow, x.cap_area, ps, 0.0, sv.rated_pressure_drop, pr, x.area_ratio, m,
+                                          sv.rated_flow_convention)
         put("valve_velocity_gain", v_gain)
         kv = ctl.position_loop_gain
         if kv is None and ctl.spool_per_error is not None:
@@ -391,35 +391,6 @@ class Channel:
     def static_force(self) -> float:
         """Force the actuator must hold at rest: weight along the axis minus the external force."""
         return self.get("mass") * self.get("gravity_axial") - self.get("force_const")
-
-
-def _bearing_terms(design: Design, x: Derived) -> tuple[float, float, float, float]:
-    """Viscous film damping and leakage conductances of the hydrostatic bearings
-    (seed 000 §3, through the registered ``conical_bearing`` calc).
-
-    A double piston bearing drains both chambers to its return groove
-    (external leakage from each side); a single piston bearing leaks across the
-    piston; other bearings (rod end) drain the rod chamber.
-    """
-    spec = registry.get("conical_bearing")
-    b_total = leak_cap = leak_rod = leak_int = 0.0
-    drop = design.supply.pressure - design.supply.return_pressure
-    for name, b in design.bearings.items():
-        dp1 = b.pressure_drop_1 if b.pressure_drop_1 is not None else drop
-        dp2 = (b.pressure_drop_2 if b.pressure_drop_2 is not None else drop) if b.arrangement == "double" else None
-        mu = x.fluid.dynamic_viscosity_at(b.temperature) if b.temperature is not None else x.fluid.dynamic_viscosity
-        out = spec.run_si(arrangement=b.arrangement, diameter=b.diameter, length=b.length, clearance=b.clearance,
-                          taper=b.taper, viscosity=mu, pressure_drop_1=dp1, pressure_drop_2=dp2,
-                          eccentricity_ratio=b.eccentricity_ratio, axial_speed=0.0)
-        b_total += out["bearing.viscous_damping"]
-        if name == "piston" and b.arrangement == "double":
-            leak_cap += out["bearing.leakage_1"] / dp1
-            leak_rod += out["bearing.leakage_2"] / dp2
-        elif name == "piston":
-            leak_int += out["bearing.leakage_1"] / dp1
-        else:
-            leak_rod += out["bearing.leakage_1"] / dp1
-    return b_total, leak_cap, leak_rod, leak_int
 
 
 def _metering_area(design: Design, x: Derived, port_area: float, p: np.ndarray, notes: list[str]) -> float:

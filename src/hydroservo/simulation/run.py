@@ -43,7 +43,7 @@ METRIC_UNITS = {
     "settling_time_2pct": "s", "final_position": "m", "gain_db": "", "phase_deg": "",
     "peak_spurious_acceleration": "m/s**2", "rms_spurious_acceleration": "m/s**2", "peak_velocity": "m/s",
     "peak_stop_force": "N", "peak_deceleration": "m/s**2", "peak_cushion_pressure": "Pa", "cushioning_time": "s",
-    "acceleration_change": "m/s**2", "pressure_rise": "Pa", "velocity_loss_travel": "m",
+    "acceleration_change": "m/s**2", "max_velocity": "m/s", "pressure_rise": "Pa", "velocity_loss_travel": "m",
     "absorbed_energy": "J", "kinetic_energy": "J", "load_work": "J", "drive_work": "J", "friction_work": "J",
     "stop_work": "J", "energy_balance_error": "", "final_velocity": "m/s", "travel_in_cushion": "m",
     "peak_port_pressure": "Pa", "steps": "", "retraction_velocity": "m/s", "settling_time": "s",

@@ -326,9 +326,18 @@ def _reversal(ch, a, opts):
 
 
 def _runaway_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
+    x, v = r.column("x"), r.column("v")
+    ch, sign, x0 = setup.channel, setup.info["sign"], setup.info["x0"]
+    # the steady hard-over velocity: the median speed over the second half of the free run from
+    # the start to the cushion entry (the spool open, the chambers' transients over)
+    x_entry = ch.get("stroke") - ch.get("cushion_len_rod") if sign > 0 else ch.get("cushion_len_cap")
+    x_half = 0.5 * (x0 + x_entry)
+    lo, hi = sorted((x_half, x_entry))
+    run = (x >= lo) & (x <= hi) & (sign * v > 0.0)
     return {
-        "peak_velocity": float(np.max(np.abs(r.column("v")))),
-        "final_position": float(r.column("x")[-1]),
+        "max_velocity": float(np.median(np.abs(v[run]))) if run.sum() >= 3 else None,
+        "peak_velocity": float(np.max(np.abs(v))),
+        "final_position": float(x[-1]),
     }  # peak_stop_force and impact_velocity: every run's end-stop metrics (_judge_end_stops)
 
 
@@ -336,23 +345,32 @@ def _runaway_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
     T("direction", ("extend", "retract"), default="extend"),
     Q("position", "m", default=None),
     Q("start", "s", default=0.01, ge=0.0),
+    Q("load_pressure", "Pa", default=None, ge=0.0,
+      doc="a constant load opposing the motion, as a pressure on the driving area (cap extending, annulus "
+          "retracting), in place of the design's load: seed 000 §6.5's p_L (e.g. 0.66 x supply); default the design's"),
     Q("rate", "Hz", default=20000.0, gt=0.0),
 ], duration=lambda a: 3.0, metrics=_runaway_metrics)
 def _runaway(ch, a, opts):
+    sign = 1.0 if a["direction"] == "extend" else -1.0
+    if a["load_pressure"] is not None:
+        area = ch.get("area_cap") if sign > 0 else ch.get("area_rod")
+        ch.set("gravity_axial", 0.0)
+        ch.set("spring_rate", 0.0)
+        ch.set("damping", 0.0)
+        ch.set("force_const", -sign * a["load_pressure"] * area)
     x0 = _position(ch, a["position"])
     ch.set("control_mode", L.CTRL_POSITION)
     ch.set("cmd_type", L.CMD_CONST)
     ch.set("cmd_offset", x0)
     y0 = equilibrium(ch, x0)
     i0 = y0[L.Y_LEAD]
-    sign = 1.0 if a["direction"] == "extend" else -1.0
     imax = ch.get("max_current") / ch.get("rated_current")
     ch.set("control_mode", L.CTRL_OPEN_LOOP)
     ch.set("cmd_type", L.CMD_STEP)
     ch.set("cmd_offset", i0)
     ch.set("cmd_amplitude", sign * imax - i0)
     ch.set("cmd_t0", a["start"])
-    return _setup(ch, y0, opts["duration"], a["rate"], opts, tstops=[a["start"]], closed_loop=False)
+    return _setup(ch, y0, opts["duration"], a["rate"], opts, tstops=[a["start"]], closed_loop=False, sign=sign, x0=x0)
 
 
 def _power_failure_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:

@@ -1,0 +1,56 @@
+"""The jack's losses beside the valve's metering edges, from the design file: the
+hydrostatic bearings' film damping and leakage (seed 000 §3) and the servovalve's null
+leakage.  One source for the design calculation's steady hard-over velocity and for
+the simulator's parameter vector (``simulation/channel.py``)."""
+
+from __future__ import annotations
+
+from hydroservo.analysis.derived import Derived
+from hydroservo.calcs import bearings as _bearings  # noqa: F401  (registers conical_bearing)
+from hydroservo.calcs import registry
+from hydroservo.design.schema import Design
+
+#: Servovalve null leakage as a fraction of rated flow when ``servovalve.null_leakage`` is
+#: absent: 0.5 %, the order of a new two-stage servovalve's internal leakage at null.
+NULL_LEAKAGE_FRACTION = 0.005
+
+
+def bearing_terms(design: Design, x: Derived) -> tuple[float, float, float, float]:
+    """Viscous film damping (N s/m) and leakage conductances (m^3/(s Pa): cap to drain,
+    rod to drain, cap to rod) of the hydrostatic bearings (seed 000 §3, through the
+    registered ``conical_bearing`` calc, at zero axial speed).
+
+    A double piston bearing drains both chambers to its return groove (external leakage
+    from each side); a single piston bearing leaks across the piston; other bearings (rod
+    end) drain the rod chamber."""
+    spec = registry.get("conical_bearing")
+    b_total = leak_cap = leak_rod = leak_int = 0.0
+    drop = design.supply.pressure - design.supply.return_pressure
+    for name, b in design.bearings.items():
+        dp1 = b.pressure_drop_1 if b.pressure_drop_1 is not None else drop
+        dp2 = (b.pressure_drop_2 if b.pressure_drop_2 is not None else drop) if b.arrangement == "double" else None
+        mu = x.fluid.dynamic_viscosity_at(b.temperature) if b.temperature is not None else x.fluid.dynamic_viscosity
+        out = spec.run_si(arrangement=b.arrangement, diameter=b.diameter, length=b.length, clearance=b.clearance,
+                          taper=b.taper, viscosity=mu, pressure_drop_1=dp1, pressure_drop_2=dp2,
+                          eccentricity_ratio=b.eccentricity_ratio, axial_speed=0.0)
+        b_total += out["bearing.viscous_damping"]
+        if name == "piston" and b.arrangement == "double":
+            leak_cap += out["bearing.leakage_1"] / dp1
+            leak_rod += out["bearing.leakage_2"] / dp2
+        elif name == "piston":
+            leak_int += out["bearing.leakage_1"] / dp1
+        else:
+            leak_rod += out["bearing.leakage_1"] / dp1
+    return b_total, leak_cap, leak_rod, leak_int
+
+
+def null_leakage(design: Design) -> float:
+    """The servovalve's null leakage (m^3/s): the design's, else NULL_LEAKAGE_FRACTION of rated flow."""
+    sv = design.servovalve
+    return sv.null_leakage if sv.null_leakage is not None else NULL_LEAKAGE_FRACTION * sv.rated_flow
+
+
+def null_leakage_conductance(design: Design) -> float:
+    """Laminar conductance of each metering edge's null-leakage path (m^3/(s Pa)): the null
+    leakage over the supply-to-return drop, as the simulator carries it on all four edges."""
+    return null_leakage(design) / max(design.supply.pressure - design.supply.return_pressure, 1.0)

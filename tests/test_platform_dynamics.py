@@ -111,6 +111,7 @@ def p500_of(model):
 
 
 def test_jacobian_matches_finite_differences(model, y_eq):
+    assert model.shared_supply  # the Series 500's power unit: its node's row and column checked too
     rng = np.random.default_rng(11)
     y = y_eq.copy()
     y[:6] += rng.uniform(-1, 1, 6) * 0.02
@@ -158,11 +159,15 @@ def test_vertical_legs_heave_step_equals_one_channel_with_a_sixth_of_the_payload
     yc = equilibrium(c_eq, x0)
     t = np.linspace(0, 0.6, 301)
     rc = run_channel(ch, yc, 0.6, t, rtol=1e-9, tstops=[t0])
-    # the platform: same state in every leg, pose from the leg length
+    # the platform: same state in every leg, pose from the leg length; the legs share one
+    # pump-and-accumulator node, each leg's block a sixth of it: in pure heave each leg draws a
+    # sixth of the unit's flow, as the single channel with that sixth does
+    assert model.shared_supply and ch.get("pump_flow") == pytest.approx(pl.actuators[0].supply.flow / 6)
     y0 = np.zeros(model.n_states)
     y0[2] = yc[CL.Y_X] - x0
+    y0[D.Y_SUPPLY] = yc[CL.Y_PS]
     for i in range(6):
-        y0[D.N_BODY + i * model.nh:D.N_BODY + (i + 1) * model.nh] = yc[model.hyd]
+        y0[model.leg_state_index(i, 0):model.leg_state_index(i, model.nh)] = yc[model.hyd]
         model.channel_block(i)[CL.P_Y_FULL:CL.P_Y_FULL + CL.N_STATES] = yc
     model.step(np.zeros(6), [0, 0, amp, 0, 0, 0], t0)
     rp = run_platform(model, y0, 0.6, t, rtol=1e-9, tstops=[t0])
@@ -170,6 +175,7 @@ def test_vertical_legs_heave_step_equals_one_channel_with_a_sixth_of_the_payload
     assert np.max(np.abs(z - rc.column("x"))) < 1e-6
     assert np.max(np.abs(rp.leg("p1")[:, 0] - rc.column("p1"))) < 1e-3 * ch.get("supply_pressure")
     assert np.max(np.abs(rp.pose()[:, [0, 1, 3, 4, 5]])) < 1e-9
+    assert np.max(np.abs(rp.leg("ps")[:, 0] - rc.column("ps"))) < 1e-6 * ch.get("supply_pressure")
 
 
 def test_heave_mode_closed_form_and_eq_2_26(model, p500):

@@ -67,16 +67,25 @@ def test_power_failure_descent_matches_the_quasi_static_retraction(p500, power_f
     sel = np.nonzero((t > tf + 1.5) & (x.min(axis=1) > cush + 0.05))[0][::20]
     assert len(sel) > 10
     worst = 0.0
+    ps = r.leg("ps")  # the accumulators carry the descent once the pumps have stopped
+    assert ps[sel[-1], 0] < ps[0, 0]
     for j in sel:
         w = K.static_leg_forces(p500, q[j])  # the leg's share of the weight at this pose
         for i in range(6):
-            vq = FL.quasi_static_retraction_velocity(r.model.channels[i], float(w[i]))
+            vq = FL.quasi_static_retraction_velocity(r.model.channels[i], float(w[i]), float(ps[j, i]))
             worst = max(worst, abs(-v[j, i] / vq - 1.0))
     assert worst < 0.02
     m = r.metrics
     assert m["retraction_velocity"] == pytest.approx(m["retraction_velocity_quasi_static"], rel=0.01)
-    # about the design's 2 in/s (the leg share at neutral is the design's 3,720 lb)
-    assert m["retraction_velocity"] == pytest.approx(2 * 0.0254, rel=0.05)
+    # the design's 2 in/s at its supply pressure (the leg share at neutral is the design's 3,720 lb),
+    # lowered as the accumulators discharge: between the closed form at the lowest supply pressure
+    # of the steady descent and at the design's
+    w0 = float(K.static_leg_forces(p500, np.zeros(6))[0])
+    ch = r.model.channels[0]
+    v_hi = FL.quasi_static_retraction_velocity(ch, w0)
+    v_lo = FL.quasi_static_retraction_velocity(ch, w0, float(ps[sel, 0].min()))
+    assert v_hi == pytest.approx(2 * 0.0254, rel=0.05)
+    assert v_lo * 0.98 < m["retraction_velocity"] < v_hi
 
 
 def test_power_failure_settles_on_the_bottom(power_failure):

@@ -50,7 +50,7 @@ def _solve(model, y0, t_end, t_eval, rtol, method="rodas5p"):
     p[D.PP_EVENTS_ON] = 1.0
     return solve(DM.rhs, DM.jac, 0.0, t_end, y0, p, t_eval=t_eval, rtol=rtol, atol=model.tolerances(rtol),
                  events=DM.events, n_events=D.EVENTS_PER_LEG * D.N_LEGS, handler=continue_at_event,
-                 max_steps=10_000_000, arrow=(D.N_BODY, model.nh), controller=CONTROLLER,
+                 max_steps=10_000_000, arrow=(model.nhead, model.nh), controller=CONTROLLER,
                  dfdt=DM.dfdt if int(p[D.PP_CMD_KIND]) not in (D.PCMD_CONST, D.PCMD_STEP) else None,
                  autonomous=int(p[D.PP_CMD_KIND]) in (D.PCMD_CONST, D.PCMD_STEP), method=method)
 

@@ -99,8 +99,22 @@ class PlatformModel:
         return len(self.hyd)
 
     @property
+    def shared_supply(self) -> bool:
+        """Whether the legs draw from one pump-and-accumulator supply node (state y[Y_SUPPLY])."""
+        return int(self.p[D.PP_NHEAD]) > D.N_BODY
+
+    @property
+    def nhead(self) -> int:
+        """States ahead of the legs': pose, pose rates and, with a shared supply, its pressure."""
+        return int(self.p[D.PP_NHEAD])
+
+    @property
     def n_states(self) -> int:
-        return D.N_BODY + D.N_LEGS * self.nh
+        return self.nhead + D.N_LEGS * self.nh
+
+    def leg_state_index(self, i: int, k: int) -> int:
+        """Index in y of hydraulic state k (of ``hyd``) of leg i."""
+        return self.nhead + i * self.nh + k
 
     @classmethod
     def from_platform(cls, platform: Platform, *, table_rows: int = 0) -> "PlatformModel":
@@ -108,7 +122,7 @@ class PlatformModel:
         mass, cg, inertia, notes = rigid_body(platform)
         hyd = set(_HYD_ALWAYS)
         for ch in channels:
-            hyd |= {int(i) for i in ch.active_states()} - {CL.Y_X, CL.Y_V}
+            hyd |= {int(i) for i in ch.active_states()} - {CL.Y_X, CL.Y_V, CL.Y_PS}  # supply: one shared node
         hyd = np.array(sorted(hyd), dtype=int)
         if len(hyd) > D.MAX_HYD:
             raise InputError("legs.actuator", "<design>", f"uses {len(hyd)} hydraulic states per leg; at most {D.MAX_HYD}")
@@ -142,6 +156,15 @@ class PlatformModel:
             ch.set("cmd_type", CL.CMD_EXTERNAL)
             ch.set("control_mode", CL.CTRL_POSITION)
             ch.set("bookkeeping", 0)
+        # one power unit for the six legs (seed 000 §1, §2.1): a pump-and-accumulator supply is one
+        # node in the head of the state; each leg's block carries a sixth of its pump flow, gas and
+        # line volume, so the node's rate is the mean of the legs' (dynamics_model._forces)
+        shared = all(ch.get("supply_mode") > 0.5 for ch in channels)
+        if shared:
+            for ch in channels:
+                for name in ("pump_flow", "acc_gas_volume", "supply_line_volume"):
+                    ch.set(name, ch.get(name) / D.N_LEGS)
+            notes.append("supply: one pump-and-accumulator node shared by the six legs (seed 000 §1, §2.1)")
         size = D.HEADER_SIZE + D.N_LEGS * D.CHAN_SIZE + max(table_rows, 0) * D.TABLE_COLS
         p = np.zeros(size)
         p[D.PP_BASE:D.PP_BASE + 18] = platform.base.ravel()
@@ -155,6 +178,7 @@ class PlatformModel:
         p[D.PP_LMIN:D.PP_LMIN + 6] = l0
         p[D.PP_NH] = len(hyd)
         p[D.PP_HYD:D.PP_HYD + len(hyd)] = hyd
+        p[D.PP_NHEAD] = D.N_BODY + (1 if shared else 0)
         p[D.PP_TABLE_OFF] = D.HEADER_SIZE + D.N_LEGS * D.CHAN_SIZE
         p[D.PP_EVENTS_ON] = 1.0
         model = cls(platform, channels, p, hyd, notes)
@@ -275,7 +299,7 @@ class PlatformModel:
     # --- state helpers -------------------------------------------------------------------
 
     def state_names(self) -> list[str]:
-        names = list(K.AXES) + ["d" + a for a in K.AXES]
+        names = list(K.AXES) + ["d" + a for a in K.AXES] + (["supply.ps"] if self.shared_supply else [])
         for i in range(D.N_LEGS):
             names += [f"leg{i + 1}.{CL.STATE_NAMES[k]}" for k in self.hyd]
         return names
@@ -300,6 +324,8 @@ class PlatformModel:
         lc = self.platform.characteristic_length
         body = np.array([stroke] * 3 + [stroke / lc] * 3 + [vs] * 3 + [vs / lc] * 3) * rtol
         parts = [body]
+        if self.shared_supply:
+            parts.append(channel_tolerances(ch, rtol)[[CL.Y_PS]])
         for c in self.channels:
             parts.append(channel_tolerances(c, rtol)[self.hyd])
         return np.concatenate(parts)
@@ -331,7 +357,9 @@ class PlatformModel:
             c.set("mass", mass / 6.0)
             c.set("cmd_type", CL.CMD_CONST)
             yi = channel_equilibrium(c, float(lengths[i] - self.p[D.PP_LMIN + i]))
-            y[D.N_BODY + i * nh:D.N_BODY + (i + 1) * nh] = yi[self.hyd]
+            y[self.nhead + i * nh:self.nhead + (i + 1) * nh] = yi[self.hyd]
+            if self.shared_supply:
+                y[D.Y_SUPPLY] = yi[CL.Y_PS]  # each leg's sixth of the unit is at the same pressure
             x_eq[i] = yi[CL.Y_X]
             blk = self.channel_block(i)
             blk[CL.P_Y_FULL:CL.P_Y_FULL + CL.N_STATES] = yi  # constant values of the other states
@@ -339,9 +367,10 @@ class PlatformModel:
         # for the leakage): forward kinematics of the equilibrium leg lengths
         y[:6] = K.forward(self.platform, x_eq + self.p[D.PP_LMIN:D.PP_LMIN + 6], seed=q0).pose
         ps = self.channels[0].get("supply_pressure")
-        scale = np.concatenate([[0.01] * 6, np.ones(6), *(_hyd_scale(self.channels[0], self.hyd, ps),) * 6])
+        head_s, head_r = ([ps], [ps * 1e3]) if self.shared_supply else ([], [])
+        scale = np.concatenate([[0.01] * 6, np.ones(6), head_s, *(_hyd_scale(self.channels[0], self.hyd, ps),) * 6])
         idx = [i for i in range(self.n_states) if not (6 <= i < 12)]
-        rscale = np.concatenate([[1.0] * 6, *(_hyd_rate_scale(self.channels[0], self.hyd, ps),) * 6])
+        rscale = np.concatenate([[1.0] * 6, head_r, *(_hyd_rate_scale(self.channels[0], self.hyd, ps),) * 6])
         ridx = [i for i in range(self.n_states) if i >= 6]
 
         # the play operator (hysteresis / threshold) holds any input within its band: at rest its
@@ -349,7 +378,7 @@ class PlatformModel:
         work = self.copy()
         work.set_channel("hysteresis", 0.0)
         work.set_channel("threshold", 0.0)
-        play = [D.N_BODY + i * nh + k for i in range(D.N_LEGS) for k, s_ in enumerate(self.hyd) if int(s_) == CL.Y_HYST]
+        play = [self.leg_state_index(i, k) for i in range(D.N_LEGS) for k, s_ in enumerate(self.hyd) if int(s_) == CL.Y_HYST]
         idx = [i for i in idx if i not in play]
         ridx = [i for i in ridx if i not in play]
         keep_u = [k for k in range(self.n_states) if k in idx]
@@ -425,13 +454,16 @@ class PlatformResult:
     def leg(self, name: str) -> np.ndarray:
         """(n, 6) leg diagnostic (dynamics_layout.LEG_AUX_NAMES) or hydraulic state (p1, p2, ...)."""
         n = self.n_valid
+        if name == "ps":  # the supply pressure each leg's valve sees
+            ps = self.y[:n, D.Y_SUPPLY] if self.model.shared_supply else np.full(n, self.model.channels[0].get("supply_pressure"))
+            return np.repeat(ps[:, None], D.N_LEGS, axis=1)
         if name in D.LEG_AUX_NAMES:
             k = D.LEG_AUX_NAMES.index(name)
             cols = [len(D.AUX_NAMES) + i * len(D.LEG_AUX_NAMES) + k for i in range(D.N_LEGS)]
             return self.aux[:n, cols]
         if name in CL.STATE_NAMES and CL.STATE_NAMES.index(name) in list(self.model.hyd):
             k = list(self.model.hyd).index(CL.STATE_NAMES.index(name))
-            cols = [D.N_BODY + i * self.model.nh + k for i in range(D.N_LEGS)]
+            cols = [self.model.leg_state_index(i, k) for i in range(D.N_LEGS)]
             out = self.y[:n, cols]
             if name in ("p1", "p2", "p1l", "p2l"):  # node pressures, each leg's own floor
                 out = np.column_stack([c.node_pressures(out[:, i]) for i, c in enumerate(self.model.channels)])
@@ -510,7 +542,7 @@ def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.
                 atol=model.tolerances(rtol), tstops=tstops, events=DM.events if events else None, n_events=n_ev,
                 handler=continue_at_event, max_steps=max_steps, state_names=model.state_names(),
                 autonomous=autonomous, dfdt=None if autonomous else DM.dfdt,
-                arrow=(D.N_BODY, model.nh) if structured else None, controller=CONTROLLER, method=method)
+                arrow=(model.nhead, model.nh) if structured else None, controller=CONTROLLER, method=method)
     wall = time.perf_counter() - t0
     n = res.n_valid
     aux = np.full((len(res.t), D.N_AUX), np.nan)

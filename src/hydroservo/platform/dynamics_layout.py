@@ -1,11 +1,16 @@
 """Index layout of the coupled six-leg platform model's state and parameter vectors.
 
-State ``y`` (length ``12 + 6 nh``)::
+State ``y`` (length ``nhead + 6 nh``; ``nhead`` = 12, or 13 with a shared power unit)::
 
     y[0:6]    pose q = [x, y, z, roll, pitch, yaw] (m, rad), as in platform.kinematics
     y[6:12]   pose rates dq/dt (m/s, Euler-angle rates rad/s)
-    y[12 + i nh + k]   hydraulic state k of leg i: channel state index HYD[k]
+    y[12]     with a pump-and-accumulator supply: the pressure of the one supply node the six
+              legs share (seed 000 §1, §2.1: one power unit for the motion system)
+    y[nhead + i nh + k]   hydraulic state k of leg i: channel state index HYD[k]
                        (p1, p2, p1l, p2l, xv, vv and, where the design uses them, z, lead, hyst)
+
+The head (pose, rates, supply) couples to every leg and the legs only to the head:
+the Jacobian keeps its arrow shape with the supply node in the head.
 
 A leg's piston position and velocity are not states: they follow from the pose
 (x_i = L_i(q) - L_min,i, v_i = dL_i/dt), which is what couples the six channels
@@ -26,6 +31,8 @@ from hydroservo.simulation import layout as CL
 
 N_LEGS = 6
 N_BODY = 12
+#: index of the shared supply-node pressure when the legs have a pump-and-accumulator supply
+Y_SUPPLY = N_BODY
 
 #: pose-command kinds
 PCMD_CONST, PCMD_STEP, PCMD_SINE, PCMD_CHIRP, PCMD_TABLE = 0, 1, 3, 4, 5
@@ -40,13 +47,14 @@ _HEADER = (
     ("minv_body", 36),     # inverse of the (constant) body-frame mass matrix of the Newton-Euler equations
     ("lmin", N_LEGS),
     ("nh", 1), ("hyd", MAX_HYD),
+    ("nhead", 1),          # 12, or 13 with the shared supply node y[Y_SUPPLY]
     # pose command: q_c(t) = q0 + amp * s(t) with the channel's waveform s (unit amplitude) per axis
     ("cmd_kind", 1), ("cmd_q0", 6), ("cmd_amp", 6), ("cmd_t0", 1), ("cmd_f0", 1), ("cmd_f1", 1),
     ("cmd_duration", 1), ("cmd_fade", 1),
     ("n_table", 1), ("table_off", 1),     # table rows: t, q(6), dq(6), ddq(6) -> 19 columns, row-major
     ("events_on", 1),
     ("cmd_cached", 1),     # 1: the legs' commands of a constant pose command are already in their blocks
-    ("last_t", 1), ("last_n", 1), ("last_y", N_BODY + 6 * MAX_HYD),   # the point of the last rhs call
+    ("last_t", 1), ("last_n", 1), ("last_y", N_BODY + 1 + 6 * MAX_HYD),   # the point of the last rhs call
     # a waveform command moves the pose along one line q0 + amp s: each leg's length as a
     # Chebyshev series in s on [-1, 1] (with its first and second derivatives)
     ("cheb_on", 1), ("cheb", 3 * N_LEGS * (CHEB_DEG + 1)),
@@ -78,6 +86,7 @@ PP_GRAVITY: int
 PP_LMIN: int
 PP_NH: int
 PP_HYD: int
+PP_NHEAD: int
 PP_CMD_KIND: int
 PP_CMD_Q0: int
 PP_CMD_AMP: int

@@ -330,7 +330,10 @@ def _leg_state(i, y, p, ws, nh):
     yf = pc[CL.P_Y_FULL:CL.P_Y_FULL + CL.N_STATES]
     yf[CL.Y_X] = ws[_L + i] - p[D.PP_LMIN + i]
     yf[CL.Y_V] = ws[_LD + i]
-    base = NB + i * nh
+    nhead = int(p[D.PP_NHEAD])
+    if nhead > NB:
+        yf[CL.Y_PS] = y[D.Y_SUPPLY]   # the shared supply node
+    base = nhead + i * nh
     for k in range(nh):
         yf[int(p[D.PP_HYD + k])] = y[base + k]
     return pc, yf
@@ -390,18 +393,25 @@ def _forces(t, y, p, ws, dydt, want_d):
     """Geometry of y into ws, each leg's channel evaluated: leg forces into p[force] and (if
     want_d) the hydraulic rates into dydt."""
     nh = int(p[D.PP_NH])
+    nhead = int(p[D.PP_NHEAD])
     leg_geometry(y[0:6], y[6:12], p, ws)
     _leg_commands(t, p)
     F = p[D.PP_FORCE:D.PP_FORCE + 6]
+    dps = 0.0
     for i in range(6):
         pc, yf = _leg_state(i, y, p, ws, nh)
         df = pc[CL.P_D_FULL:CL.P_D_FULL + CL.N_STATES]
         CM.evaluate(t, yf, pc, df, df, False)
         F[i] = df[CL.Y_V]  # unit mass: the net axial force of the actuator on the leg
+        dps += df[CL.Y_PS]
         if want_d:
-            base = NB + i * nh
+            base = nhead + i * nh
             for k in range(nh):
                 dydt[base + k] = df[int(p[D.PP_HYD + k])]
+    if want_d and nhead > NB:
+        # each leg carries a sixth of the power unit (pump flow, accumulator, line): its own
+        # dps_i = (q_pump/6 - q_i) / (C/6), so the shared node's (q_pump - sum q_i) / C is their mean
+        dydt[D.Y_SUPPLY] = dps / 6.0
     return F
 
 
@@ -544,12 +554,20 @@ def jac(t, y, p, J):
             Jbody[k, j] = qdd2[k]
     Fx = wj[_FX:_FX + 6]
     Fv = wj[_FV:_FV + 6]
+    nhead = int(p[D.PP_NHEAD])
+    shared = nhead > NB
+    if shared:
+        S = D.Y_SUPPLY
+        for k in range(J.shape[1]):
+            J[S, k] = 0.0
+        for k in range(J.shape[0]):
+            J[k, S] = 0.0
     for i in range(6):
         pc, yf = _leg_state(i, y, p, ws, nh)
         jf = pc[CL.P_J_FULL:CL.P_J_FULL + CL.N_STATES * CL.N_STATES].reshape((CL.N_STATES, CL.N_STATES))
         jf[:, :] = 0.0
         CM.jacobian(t, yf, pc, jf)
-        base = NB + i * nh
+        base = nhead + i * nh
         for a in range(nh):
             ha = int(p[D.PP_HYD + a])
             jx, jv = jf[ha, CL.Y_X], jf[ha, CL.Y_V]
@@ -558,6 +576,18 @@ def jac(t, y, p, J):
             for j in range(6):
                 J[base + a, j] = jx * G[i, j] + jv * dV[i, j]
                 J[base + a, 6 + j] = jv * G[i, j]
+            if shared:
+                J[base + a, D.Y_SUPPLY] = jf[ha, CL.Y_PS]
+        if shared:
+            # the shared node's rate is the mean of the legs' (see _forces)
+            S = D.Y_SUPPLY
+            jx, jv = jf[CL.Y_PS, CL.Y_X] / 6.0, jf[CL.Y_PS, CL.Y_V] / 6.0
+            for b in range(nh):
+                J[S, base + b] = jf[CL.Y_PS, int(p[D.PP_HYD + b])] / 6.0
+            for j in range(6):
+                J[S, j] += jx * G[i, j] + jv * dV[i, j]
+                J[S, 6 + j] += jv * G[i, j]
+            J[S, S] += jf[CL.Y_PS, CL.Y_PS] / 6.0
         Fx[i] = jf[CL.Y_V, CL.Y_X]
         Fv[i] = jf[CL.Y_V, CL.Y_V]
     qdd = wj[_QDD:_QDD + 6]
@@ -567,12 +597,17 @@ def jac(t, y, p, J):
     for i in range(6):
         pc = p[D.PP_CHAN0 + i * CS:D.PP_CHAN0 + (i + 1) * CS]
         jf = pc[CL.P_J_FULL:CL.P_J_FULL + CL.N_STATES * CL.N_STATES].reshape((CL.N_STATES, CL.N_STATES))
-        base = NB + i * nh
+        base = nhead + i * nh
         for b in range(nh):
             fb = jf[CL.Y_V, int(p[D.PP_HYD + b])]
             if fb != 0.0:
                 for k in range(6):
                     J[6 + k, base + b] = C[6 * k + i] * fb
+        if shared:
+            fb = jf[CL.Y_V, CL.Y_PS]
+            if fb != 0.0:
+                for k in range(6):
+                    J[6 + k, D.Y_SUPPLY] += C[6 * k + i] * fb
     for j in range(3):
         for k in range(6):
             J[6 + k, j] = AJ[k, j]
@@ -611,20 +646,27 @@ def dfdt(t, y, p, ft):
             ft[k] = 0.0
     ws = workspace(p, WS_MAIN)
     base_d = workspace(p, WS_FD)   # the channel derivatives at t
+    nhead = int(p[D.PP_NHEAD])
+    dps0 = 0.0
     for i in range(6):
         pc = p[D.PP_CHAN0 + i * CS:D.PP_CHAN0 + (i + 1) * CS]
         for k in range(nh):
             base_d[i * nh + k] = pc[CL.P_D_FULL + int(p[D.PP_HYD + k])]
+        dps0 += pc[CL.P_D_FULL + CL.Y_PS]
     dt = 1.4901161193847656e-08 * max(abs(t), 1.0)
     t2 = t + dt
     _leg_commands(t2, p)
+    dps1 = 0.0
     for i in range(6):
         pc, yf = _leg_state(i, y, p, ws, nh)
         df = pc[CL.P_D_FULL:CL.P_D_FULL + CL.N_STATES]
         CM.evaluate(t2, yf, pc, df, df, False)
-        base = NB + i * nh
+        base = nhead + i * nh
         for k in range(nh):
             ft[base + k] = (df[int(p[D.PP_HYD + k])] - base_d[i * nh + k]) / dt
+        dps1 += df[CL.Y_PS]
+    if nhead > NB:
+        ft[D.Y_SUPPLY] = (dps1 - dps0) / (6.0 * dt)
     p[D.PP_LAST_N] = 0.0   # the channel blocks now hold t + dt: the next Jacobian recomputes
 
 

@@ -79,9 +79,11 @@ FAULT_METRIC_UNITS = {
 # --- closed forms --------------------------------------------------------------------------
 
 
-def quasi_static_retraction_velocity(channel: Channel, leg_force: float) -> float:
+def quasi_static_retraction_velocity(channel: Channel, leg_force: float, supply_pressure: float | None = None) -> float:
     """Steady power-failure retraction velocity of one jack carrying the axial load
-    ``leg_force`` (N, + compression, the platform's weight share: kinematics.static_leg_forces).
+    ``leg_force`` (N, + compression, the platform's weight share: kinematics.static_leg_forces)
+    at ``supply_pressure`` (default the channel's setting; with accumulators after the pumps
+    stop, the pressure they hold at that moment).
 
     Source: seed 000 §1.3 with the force balance and orifice law of ``calcs.safety``
     (``metering_orifice``): p1 A1 + F_f = p2 A2 + W with the rod end at supply (p2 = p_s,
@@ -91,10 +93,12 @@ def quasi_static_retraction_velocity(channel: Channel, leg_force: float) -> floa
     in) and its A->T edge opened by the mechanical bias (the terms ``Channel.from_design``
     counts when it sizes the orifice).  Friction F_f = Coulomb + viscous v (the Stribeck
     excess has decayed at the retraction speed; assumption), solved by fixed-point iteration.
-    Assumptions: quasi-static (no acceleration of the payload), constant supply pressure."""
+    Assumptions: quasi-static (no acceleration of the payload, the supply pressure steady over
+    the time the payload takes to follow it)."""
     g = channel.get
     a1, a2 = g("area_cap"), g("area_rod")
-    ps, pr, rho = g("supply_pressure"), g("return_pressure"), g("density")
+    ps = g("supply_pressure") if supply_pressure is None else supply_pressure
+    pr, rho = g("return_pressure"), g("density")
     sf = channel.design.safety
     cd = sf.discharge_coefficient if sf is not None else 1.0
     area = g("meter_coef") / (cd * math.sqrt(2.0 / rho))
@@ -214,6 +218,7 @@ def _power_failure_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dic
     x0 = x[0]
     # steady descent: the middle half of each leg's travel from its start to the cap cushion
     q = r.pose()
+    ps = r.leg("ps")  # the supply the rod ends see (the accumulators' pressure once the pumps stop)
     vel, vq = [], []
     steady = t >= tf + 1.0
     for i in range(D.N_LEGS):
@@ -221,9 +226,10 @@ def _power_failure_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dic
         lo, hi = xe + 0.25 * (x0[i] - xe), x0[i] - 0.25 * (x0[i] - xe)
         sel = steady & (x[:, i] >= lo) & (x[:, i] <= hi)
         vel.append(float(np.median(-v[sel, i])) if sel.any() else math.nan)
-        w = [K.static_leg_forces(r.model.platform, q[j])[i] for j in np.nonzero(sel)[0]]
-        vq.append(float(np.median([quasi_static_retraction_velocity(r.model.channels[i], float(wj)) for wj in w]))
-                  if w else math.nan)
+        rows = np.nonzero(sel)[0]
+        w = [K.static_leg_forces(r.model.platform, q[j])[i] for j in rows]
+        vq.append(float(np.median([quasi_static_retraction_velocity(r.model.channels[i], float(wj), float(ps[j, i]))
+                                   for wj, j in zip(w, rows)])) if w else math.nan)
     vel, vq = np.array(vel), np.array(vq)
     moving = np.nonzero(after & (np.max(np.abs(v), axis=1) > 1e-3))[0]
     settled = float(t[moving[-1]] - tf) if moving.size and moving[-1] < len(t) - 1 else None

@@ -83,9 +83,9 @@ def _linear_model(model: PlatformModel, q0, valves: str):
     keep = list(range(m.n_states))
     if valves == "closed":
         drop = {CL.Y_XV, CL.Y_VV, CL.Y_LEAD, CL.Y_HYST}
-        keep = list(range(D.N_BODY))
+        keep = list(range(m.nhead))
         for i in range(D.N_LEGS):
-            keep += [D.N_BODY + i * m.nh + k for k, s in enumerate(m.hyd) if int(s) not in drop]
+            keep += [m.leg_state_index(i, k) for k, s in enumerate(m.hyd) if int(s) not in drop]
     return m, y0, J[np.ix_(keep, keep)]
 
 

@@ -238,8 +238,15 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
     if hold:
         unknown = [L.Y_X] + idx_p + [L.Y_XV]
         resid = [L.Y_V] + idx_p + [L.Y_VV]
-        scale_u = np.array([ch.get("stroke")] + [ps] * 4 + [1.0])
-        scale_r = np.array([g_scale] + [ps * 1e3] * 4 + [ch.get("valve_wn") ** 2])
+        scale_u = [ch.get("stroke")] + [ps] * 4 + [1.0]
+        scale_r = [g_scale] + [ps * 1e3] * 4 + [ch.get("valve_wn") ** 2]
+        if ch.get("supply_mode") > 0.5:
+            # a pump-and-accumulator supply settles where the pump delivers the leakage: just below
+            # its compensator setting (started inside the compensator's band, off its kink)
+            y[L.Y_PS] = ch.get("pump_comp_pressure") - 0.01 * ch.get("pump_band")
+            unknown, resid = unknown + [L.Y_PS], resid + [L.Y_PS]
+            scale_u, scale_r = scale_u + [ps], scale_r + [ps * 1e3]
+        scale_u, scale_r = np.array(scale_u), np.array(scale_r)
     else:
         unknown, resid = idx_p, idx_p
         scale_u = np.array([ps] * 4)

@@ -146,3 +146,26 @@ def test_si_numbers_in_a_message_shown_in_both_systems():
     from hydroservo.analysis.calc_errors import si_text_in_units
 
     assert si_text_in_units("below 3.7084 m and 1000 N, 3 must") == "below 146.00 in [3,708.4 mm] and 224.81 lbf [1,000.0 N], 3 must"
+
+
+def test_rod_end_cushion_designed_for_the_hard_over_drive(s500):
+    """Only the drive carries the load up into the rod-end cushion of a vertical jack: its design
+    case is the servovalve hard over under full supply (seed 000 §4.0), push = p_s A1 - p_r A2 - W.
+    Constant deceleration a then needs, from eqs. 4.16-4.18, the entry area
+    A0 = A_e v1 / (C sqrt(2 dp / rho)) with dp A_e = (W/g) a + push."""
+    d = load_design(SERIES500)
+    q = s500.quantities
+    assert not any("rod-end cushion: the push" in w for w in s500.warnings)
+    cu = d.cushions.rod
+    ps, pr = d.supply.pressure, d.supply.return_pressure
+    a1 = math.pi / 4 * d.cylinder.bore**2
+    a2 = a1 - math.pi / 4 * d.cylinder.rod_diameter**2
+    w = cu.moving_weight if cu.moving_weight is not None else d.load.weight
+    g = d.performance.gravity
+    push = ps * a1 - pr * a2 - w
+    a = q["cushion_rod.deceleration"].value
+    rho = 0.0316 * 4.4482216152605 / 0.0254**3 / g  # the design's oil, seed 000 §4.2: 0.0316 lbf/in^3
+    dp = (w / g * a + push) / cu.effective_area
+    a0 = cu.effective_area * cu.entry_velocity / (cu.discharge_coefficient * math.sqrt(2 * dp / rho))
+    # 2e-4: the design's oil density at its temperature against the seed's 0.0316 lbf/in^3
+    assert q["cushion_rod.entry_orifice_area"].value == pytest.approx(a0, rel=1e-3)

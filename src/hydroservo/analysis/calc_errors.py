@@ -37,10 +37,11 @@ DERIVED_FROM: dict[str, str] = {
     "length": "cylinder.rod_length (else cylinder.pivot_length_max, else 2 x stroke)",
 }
 
-#: SI unit symbols the calculations print in their messages, longest first.
+#: "<number> <SI unit>" as the calculations print it, longest unit first; a number already shown
+#: in brackets ("12 in [0.3048 m]") or written with thousands separators is formatted text, left alone.
 _SI_IN_TEXT = re.compile(
-    r"(?<![\w.])(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?) "
-    r"(m(?:\*\*|\^)3/s|m(?:\*\*|\^)2|m(?:\*\*|\^)3|m/s(?:\*\*|\^)2|m/s|N\*m|Pa|N|kg|m)(?![\w*/^])")
+    r"(?<![\w.,\[])(-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?) "
+    r"(m(?:\*\*|\^)3/s|m(?:\*\*|\^)2|m(?:\*\*|\^)3|m/s(?:\*\*|\^)2|m/s|N\*m|Pa|N|kg|m)(?![\w*/^\]])")
 
 
 def si_text_in_units(text: str, system: str = "both") -> str:

@@ -305,6 +305,22 @@ def cushion_orifice_area(cu, travel: list[float]) -> list[float] | None:
     return [float(v) for v in np.atleast_1d(a)]
 
 
+def cushion_design_push(d: Design, x: Derived, end: str, weight: float) -> float:
+    """The force that carries the load into a cushion in its design case (N, + into the cushion).
+
+    At the cap end of a vertical jack gravity does, the seed's own case (seed 000 §4.2: "the case
+    of a vertical drop", W = 4,660 lb).  Everywhere else only the drive can: the servovalve
+    hard over under full supply (seed 000 §4.0 designs the cushions for that runaway), supply
+    on the driving area less return on the other, with the weight's axial share against it
+    at the rod end of a vertical jack (extending lifts it) and with it at the cap end."""
+    ps, pr = d.supply.pressure, d.supply.return_pressure
+    g_share = weight if d.load.orientation == "vertical" else (
+        weight * math.cos(d.load.inclination) if d.load.orientation == "inclined" else 0.0)
+    if end == "cap":
+        return weight if d.load.orientation == "vertical" else ps * x.rod_end_area - pr * x.cap_area + g_share
+    return ps * x.cap_area - pr * x.rod_end_area - g_share
+
+
 def cushion_sections(d: Design, x: Derived) -> list[SectionResult]:
     out = []
     v_max = valve_flow_at_max_velocity(d, x) / x.cap_area
@@ -320,12 +336,7 @@ def cushion_sections(d: Design, x: Derived) -> list[SectionResult]:
             prof = cushion_orifice_area(cu, [0.0])
             entry_area = prof[0] if prof else None
         weight = cu.moving_weight if cu.moving_weight is not None else x.load_mass * x.gravity
-        if cu.push_force is not None:
-            push = cu.push_force
-        elif d.load.orientation == "vertical":
-            push = weight if end == "cap" else -weight
-        else:
-            push = 0.0
+        push = cu.push_force if cu.push_force is not None else cushion_design_push(d, x, end, weight)
         title = f"Cushion at the {end} end (seed 000 §4)"
         parts = []
         if entry_area is not None and entry_area > 0:

@@ -234,7 +234,7 @@ class Cushion(Section):
     entry_velocity: Velocity | None = Field(None, description="design entry velocity (default: maximum velocity)")
     entry_orifice_area: Area | None = Field(None, description="orifice area where cushioning starts (default: the profile at zero penetration)")
     moving_weight: Force | None = Field(None, description="weight of the mass decelerated by the cushion (default: the load weight)")
-    push_force: SignedForce | None = Field(None, description="external force pushing into the cushion (default: gravity on the moving weight for a vertical jack: + at the cap end, - at the rod end)")
+    push_force: SignedForce | None = Field(None, description="force pushing the load into the cushion in its design case (default: the weight at the cap end of a vertical jack, seed 000 §4.2; elsewhere the servovalve hard over under full supply less the weight's share against it, §4.0)")
     design_deceleration: Acceleration | None = Field(None, description="constant deceleration to design for (default: v^2 / (2 length))")
     segments: list[SpearSegment] | None = Field(None, description="piecewise spear profile, in order of entry")
     orifice_table_travel: q_list("m") | None = Field(None, description="penetration points of an orifice-area table")

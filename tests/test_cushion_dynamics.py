@@ -269,3 +269,29 @@ def test_drop_test_band_covers_the_seeds_named_unknowns():
     spread = _drop_test(shorter)["acceleration_change"] / nominal - 1.0
     assert 0.0 < spread < 0.20
     assert 0.05 + spread <= 0.25
+
+
+def test_deceleration_valve_brings_a_runaway_to_the_cushion_at_its_setting():
+    """Seed 000 §1.3 (the conventional jack): a cam-operated deceleration valve closing over the
+    12 in before the cap-end cushion, "adjusted to ensure an entrance velocity in the cushion of
+    less than 2 in/sec", brings a hard-over retraction under full supply from about 33 in/s to
+    its 2 in/s setting at the entry (sized quasi-statically with the chamber's leakage; the
+    simulation within 10 %).  At the rod end holding the runaway would need more than the
+    2,000 psi relief at the port: the valve cannot, and the design notes say so."""
+    raw = _s500_raw()
+    raw["cushions"]["cap"]["deceleration_valve_range"] = "12 in"
+    raw["cushions"]["rod"]["deceleration_valve_range"] = "7.5 in"
+    d = parse_design(raw)
+    r = simulate(d, "runaway", {"direction": "retract"}, duration=6.0)
+    x, v = r.column("x"), r.column("v")
+    entry = int(np.argmax(x <= r.channel.get("cushion_len_cap")))
+    assert entry > 0
+    assert -v[entry] == pytest.approx(2.0 * IN, rel=0.10)
+    assert r.metrics["max_velocity"] > 10 * 2.0 * IN  # the free run before the valve's range
+    # inside the cushion the drive keeps pushing, and the piston bearing's leakage out of the trapped
+    # chamber (beside both the spear and the valve) carries it to the stop at the same creep as
+    # without the valve: only cutting the drive stops the jack
+    plain = simulate(parse_design(_s500_raw()), "runaway", {"direction": "retract"}, duration=6.0)
+    assert r.metrics["impact_velocity"] == pytest.approx(plain.metrics["impact_velocity"], rel=0.15)
+    assert plain.metrics["max_velocity"] == pytest.approx(r.metrics["max_velocity"], rel=0.05)
+    assert any("rod-end deceleration valve" in n and "relief" in n for n in r.channel.notes)

@@ -52,11 +52,26 @@ def _with_power_unit(path):
     return d.model_copy(update={"supply": sup})
 
 
+def with_deceleration_valves(path, cap="12 in", rod="7.5 in"):
+    """The design with seed 000 §1.3's cam-operated deceleration valves (the conventional jack's
+    12.0 in at the cap end and 7.5 in at the rod end)."""
+    import tomllib
+
+    from hydroservo.design.loader import parse_design
+
+    with open(path, "rb") as f:
+        raw = tomllib.load(f)
+    raw["cushions"]["cap"]["deceleration_valve_range"] = cap
+    raw["cushions"]["rod"]["deceleration_valve_range"] = rod
+    return parse_design(raw)
+
+
 @pytest.mark.parametrize("failed", [False, True], ids=["powered", "power-failure"])
 @pytest.mark.parametrize("path", [S500, IND, EXAMPLES / "industrial-100-70.toml", EXAMPLES / "direct-drive-servovalve.toml",
-                                  "power-unit"], ids=lambda p: p if isinstance(p, str) else p.stem)
+                                  "power-unit", "deceleration-valves"], ids=lambda p: p if isinstance(p, str) else p.stem)
 def test_analytic_jacobian_matches_finite_differences(path, failed):
-    ch = Channel.from_design(_with_power_unit(S500) if path == "power-unit" else load_design(path))
+    variants = {"power-unit": lambda: _with_power_unit(S500), "deceleration-valves": lambda: with_deceleration_valves(S500)}
+    ch = Channel.from_design(variants[path]() if path in variants else load_design(path))
     # switch on every optional part of the model so all rows are exercised
     ch.set("lead_tz", 0.01)
     ch.set("lead_tp", 0.002)

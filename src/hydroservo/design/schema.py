@@ -243,6 +243,8 @@ class Cushion(Section):
     metering_velocity: Velocity | None = Field(None, description="velocity the adjustable metering orifice is preset to (seed 000 §4: 0.5 in/s into the stop region) under metering_pressure_drop; the orifice is in parallel with the spear")
     metering_pressure_drop: Pressure | None = Field(None, description="drop at which metering_velocity is set (default: the drop at which the trapped oil holds the moving weight, the piston's other faces at return pressure: the dead-weight descent)")
     metering_orifice_area: AreaNN | None = Field(None, description="metering orifice area, instead of metering_velocity")
+    deceleration_valve_range: q("m", positive=True) | None = Field(None, description="a cam-operated deceleration valve in this end's exhaust closes progressively over this travel before the cushion entry (seed 000 §1.3, the conventional jack: 12.0 in at the cap end, 7.5 in at the rod end); default none (the Series 500's spears replace it)")
+    deceleration_valve_entry_velocity: q("m/s", positive=True) = Field(0.0508, description="velocity the deceleration valve is adjusted to at the cushion entry in a hard-over runaway under full supply (seed 000 §1.3: 'less than 2 in/sec')")
 
     @model_validator(mode="after")
     def _metering(self):

@@ -323,6 +323,10 @@ class Channel:
         if ctl.lead_zero_frequency and ctl.lead_pole_frequency:
             put("lead_tz", 1.0 / (2.0 * math.pi * ctl.lead_zero_frequency))
             put("lead_tp", 1.0 / (2.0 * math.pi * ctl.lead_pole_frequency))
+        for end, cu in (("cap", design.cushions.cap), ("rod", design.cushions.rod)):
+            rng, r_closed = _deceleration_valve(cu, end, p, mass * g_axial - ld.external_force, notes)
+            put(f"decel_range_{end}", rng)
+            put(f"decel_r_{end}", r_closed)
         put("control_mode", L.CTRL_POSITION)
         put("cmd_type", L.CMD_CONST)
         put("cmd_offset", c.stroke / 2)
@@ -391,6 +395,54 @@ class Channel:
     def static_force(self) -> float:
         """Force the actuator must hold at rest: weight along the axis minus the external force."""
         return self.get("mass") * self.get("gravity_axial") - self.get("force_const")
+
+
+def _deceleration_valve(cu: Cushion | None, end: str, p: np.ndarray, load: float, notes: list[str]) -> tuple[float, float]:
+    """(range, closed resistance 1/c^2) of an end's cam-operated deceleration valve (seed 000
+    §1.3), in series with the servovalve's exhaust edge of that port: "adjusted to ensure an
+    entrance velocity in the cushion of less than 2 in/sec".  Sized for a hard-over runaway
+    under full supply at that speed, quasi-statically: the exhausting chamber's pressure holds
+    the supply on the other face and the load (``load``: N opposing extension), and its flow
+    A v_e passes edge and valve in series beside the chamber's leakage (bearing drain, across the
+    piston, the valve's null leakage), A v_e = c sqrt(p - p_r) + q_leak, 1/c^2 = 1/c_edge^2 + r.
+    Assumed: the edge at its opening at the current limit; the relief at the port above the
+    hold pressure (else it vents the runaway past the valve: noted)."""
+    if cu is None or cu.deceleration_valve_range is None:
+        return 0.0, 0.0
+    sl = L.PARAM_SLICES
+
+    def g(name):
+        return float(p[sl[name]][0])
+
+    ps, pr, a1, a2 = g("supply_pressure"), g("return_pressure"), g("area_cap"), g("area_rod")
+    opening = min(g("max_current") / g("rated_current"), 1.0)
+    if end == "cap":  # retracting into the cap end: the cap chamber exhausts through A -> T
+        p_hold, area, g_ext = (ps * a2 + load) / a1, a1, g("leak_ext_cap")
+        c_edge = g("k_land") * max(opening - g("lap_at"), 0.0)
+    else:             # extending into the rod end: the rod chamber exhausts through B -> T
+        p_hold, area, g_ext = (ps * a1 - load) / a2, a2, g("leak_ext_rod")
+        c_edge = g("port_ratio") * g("k_land") * max(opening - g("lap_bt"), 0.0)
+    v_e = cu.deceleration_valve_entry_velocity
+    if p_hold <= pr or c_edge <= 0.0:
+        raise InputError(f"cushions.{end}.deceleration_valve_range", cu.deceleration_valve_range,
+                         "needs a hard-over runaway into this end to size it: the supply cannot drive the load there")
+    if p_hold > g("relief_pressure"):
+        notes.append(f"{end}-end deceleration valve: holding a hard-over runaway needs {p_hold / 6894.757:.0f} psi in the "
+                     f"exhausting chamber, above the {g('relief_pressure') / 6894.757:.0f} psi relief at the port: the relief "
+                     "vents the runaway past the valve")
+    gl = g("leak_coef")
+    q_leak = g_ext * (p_hold - pr) + g("leak_int") * (p_hold - ps) + gl * ((p_hold - pr) - (ps - p_hold))
+    c = (area * v_e - q_leak) / math.sqrt(p_hold - pr)
+    if c <= 0.0:
+        notes.append(f"{end}-end deceleration valve: the chamber's leakage alone passes a runaway faster than "
+                     f"{v_e:.5g} m/s; the valve closes fully")
+        c = 1e-6 * c_edge
+    r = 1.0 / (c * c) - 1.0 / (c_edge * c_edge)
+    if r <= 0.0:
+        notes.append(f"{end}-end deceleration valve: the servovalve's exhaust edge alone keeps a runaway below "
+                     f"{v_e:.5g} m/s; the valve is left open")
+        return float(cu.deceleration_valve_range), 0.0
+    return float(cu.deceleration_valve_range), r
 
 
 def _metering_area(design: Design, x: Derived, port_area: float, p: np.ndarray, notes: list[str]) -> float:

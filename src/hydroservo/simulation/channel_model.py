@@ -244,6 +244,31 @@ def cushion_coefficient(penetration, p, off_n, off_seg, off_meter):
 
 
 @_jit
+def decel_resistance(distance, r_closed, travel_range):
+    """Resistance r = 1/c^2 (c = Cd A sqrt(2/rho)) of a cam-operated deceleration valve and its
+    slope dr/d(distance), ``distance`` before the cushion entry (seed 000 §1.3: it "operates
+    progressively over a range of 7.5 in from the end of the rod end stroke and 12.0 in from the
+    cap end").  Open (0) beyond ``travel_range``, closing as r_closed (1 - distance/range)^2 (no
+    kink where it starts to close), closed from the cushion entry on.  Assumed: that profile."""
+    if travel_range <= 0.0 or distance >= travel_range:
+        return 0.0, 0.0
+    if distance <= 0.0:
+        return r_closed, 0.0
+    u = 1.0 - distance / travel_range
+    return r_closed * u * u, -2.0 * r_closed * u / travel_range
+
+
+@_jit
+def series_with_resistance(c_edge, r):
+    """Coefficient of a metering edge (c_edge) in series with a restriction of resistance r = 1/c^2,
+    c = c_edge / sqrt(1 + r c_edge^2), and its slopes dc/dc_edge and dc/dr."""
+    w = 1.0 + r * c_edge * c_edge
+    s = 1.0 / math.sqrt(w)
+    d_edge = s / w
+    return c_edge * s, d_edge, -0.5 * c_edge * c_edge * c_edge * d_edge
+
+
+@_jit
 def _supply_compliance(ps, p):
     """Oil-volume compliance of the supply node: line oil plus accumulator gas (as in evaluate)."""
     beta0, xa, patm, npoly = p[L.P_BULK_MODULUS], p[L.P_AIR_FRACTION], p[L.P_P_ATM], p[L.P_POLYTROPIC]
@@ -326,10 +351,15 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     k = p[L.P_K_LAND]
     m = p[L.P_PORT_RATIO]
     gl = p[L.P_LEAK_COEF]
+    # the exhaust edges pass the deceleration valves near the ends (none: r = 0)
+    r_dc1, _ = decel_resistance(x - p[L.P_CUSHION_LEN_CAP], p[L.P_DECEL_R_CAP], p[L.P_DECEL_RANGE_CAP])
+    r_dc2, _ = decel_resistance(stroke - p[L.P_CUSHION_LEN_ROD] - x, p[L.P_DECEL_R_ROD], p[L.P_DECEL_RANGE_ROD])
+    c_at, _, _ = series_with_resistance(k * edge_opening(-xs, p[L.P_LAP_AT]), r_dc1)
+    c_bt, _, _ = series_with_resistance(m * k * edge_opening(xs, p[L.P_LAP_BT]), r_dc2)
     q_pa = orifice(k * edge_opening(xs, p[L.P_LAP_PA]), ps - p1l, dpt) + gl * (ps - p1l)
-    q_at = orifice(k * edge_opening(-xs, p[L.P_LAP_AT]), p1l - pr, dpt) + gl * (p1l - pr)
+    q_at = orifice(c_at, p1l - pr, dpt) + gl * (p1l - pr)
     q_pb = orifice(m * k * edge_opening(-xs, p[L.P_LAP_PB]), ps - p2l, dpt) + gl * (ps - p2l)
-    q_bt = orifice(m * k * edge_opening(xs, p[L.P_LAP_BT]), p2l - pr, dpt) + gl * (p2l - pr)
+    q_bt = orifice(c_bt, p2l - pr, dpt) + gl * (p2l - pr)
     q_valve_a = q_pa - q_at
     q_valve_b = q_pb - q_bt
     q_supply = q_pa + q_pb
@@ -726,16 +756,24 @@ def _jacobian_at_pressures(t, y, p, J):
     s_at = 1.0 if -xs > lap_at else 0.0
     s_pb = 1.0 if -xs > lap_pb else 0.0
     s_bt = 1.0 if xs > lap_bt else 0.0
-    c_pa, c_at, c_pb, c_bt = k * o_pa, k * o_at, m * k * o_pb, m * k * o_bt
+    stroke_ = p[L.P_STROKE]
+    r_dc1, dr_dc1 = decel_resistance(x - p[L.P_CUSHION_LEN_CAP], p[L.P_DECEL_R_CAP], p[L.P_DECEL_RANGE_CAP])
+    r_dc2, dr_dc2 = decel_resistance(stroke_ - p[L.P_CUSHION_LEN_ROD] - x, p[L.P_DECEL_R_ROD], p[L.P_DECEL_RANGE_ROD])
+    c_pa, c_pb = k * o_pa, m * k * o_pb
+    c_at, cat_e, cat_r = series_with_resistance(k * o_at, r_dc1)
+    c_bt, cbt_e, cbt_r = series_with_resistance(m * k * o_bt, r_dc2)
     dpa, dat, dpb, dbt = ps - p1l, p1l - pr, ps - p2l, p2l - pr
     g_pa = _d_orifice_dp(c_pa, dpa, dpt) + gl  # d q_pa / d(dpa)
     g_at = _d_orifice_dp(c_at, dat, dpt) + gl
     g_pb = _d_orifice_dp(c_pb, dpb, dpt) + gl
     g_bt = _d_orifice_dp(c_bt, dbt, dpt) + gl
     qpa_xv = _d_orifice_dc(dpa, dpt) * k * s_pa * dxs
-    qat_xv = -_d_orifice_dc(dat, dpt) * k * s_at * dxs
+    qat_xv = -_d_orifice_dc(dat, dpt) * cat_e * k * s_at * dxs
     qpb_xv = -_d_orifice_dc(dpb, dpt) * m * k * s_pb * dxs
-    qbt_xv = _d_orifice_dc(dbt, dpt) * m * k * s_bt * dxs
+    qbt_xv = _d_orifice_dc(dbt, dpt) * cbt_e * m * k * s_bt * dxs
+    # through the deceleration valves the exhaust edges depend on the position
+    qat_x = _d_orifice_dc(dat, dpt) * cat_r * dr_dc1
+    qbt_x = -_d_orifice_dc(dbt, dpt) * cbt_r * dr_dc2
     q_pa = orifice(c_pa, dpa, dpt) + gl * dpa
     q_at = orifice(c_at, dat, dpt) + gl * dat
     q_pb = orifice(c_pb, dpb, dpt) + gl * dpb
@@ -839,7 +877,7 @@ def _jacobian_at_pressures(t, y, p, J):
     # port node 1
     S1l = (q_pa - q_at - q_meter) + q_ac1 - q_rel1 - q_c1 - (a1 - a1c) * vin
     f1l = b1l / v1l
-    J[P1L, X] = -f1l * qc1_x - b1l * S1l / (v1l * v1l) * (a1 - a1c) * dxc
+    J[P1L, X] = -f1l * (qc1_x + qat_x) - b1l * S1l / (v1l * v1l) * (a1 - a1c) * dxc
     J[P1L, V] = -f1l * (a1 - a1c) * dvin
     J[P1L, P1] = f1l * qc1_d
     J[P1L, P1L] = f1l * (qa_p1l + ac1_p - rel1_p - qc1_d) + _d_bulk(p1l, beta0, xa, patm, npoly) * S1l / v1l
@@ -848,7 +886,7 @@ def _jacobian_at_pressures(t, y, p, J):
     # port node 2
     S2l = (q_pb - q_bt + q_sol) + q_ac2 - q_rel2 - q_c2 + (a2 - a2c) * vin
     f2l = b2l / v2l
-    J[P2L, X] = -f2l * qc2_x + b2l * S2l / (v2l * v2l) * (a2 - a2c) * dxc
+    J[P2L, X] = -f2l * (qc2_x + qbt_x) + b2l * S2l / (v2l * v2l) * (a2 - a2c) * dxc
     J[P2L, V] = f2l * (a2 - a2c) * dvin
     J[P2L, P2] = f2l * qc2_d
     J[P2L, P2L] = f2l * (qb_p2l + ac2_p - rel2_p - qc2_d) + _d_bulk(p2l, beta0, xa, patm, npoly) * S2l / v2l
@@ -936,6 +974,7 @@ def _jacobian_at_pressures(t, y, p, J):
     J[MOUT, P1] = r1 / beta0 * q_e1 + r1 * le1
     J[MOUT, P2] = r2 / beta0 * q_e2 + r2 * le2
     J[MOUT, XV] = r1l * qat_xv + r2l * qbt_xv
+    J[MOUT, X] = r1l * qat_x + r2l * qbt_x
 
 
 @jac_function(allocation_free=True)

@@ -67,6 +67,9 @@ _PARAMS = (
     ("cushion_cd_coef", 1),                        # Cd sqrt(2/rho) of the cushion orifice
     ("check_coef", 1),                             # cushion check valve (free inflow) coefficient
     ("meter_coef_cap", 1), ("meter_coef_rod", 1),  # cushion metering orifices (parallel to the spears), Cd A sqrt(2/rho)
+    # cam-operated deceleration valves (seed 000 §1.3) in the exhaust of each port: range before the
+    # cushion entry over which they close (0: none) and their resistance 1/c^2 when closed
+    ("decel_range_cap", 1), ("decel_r_cap", 1), ("decel_range_rod", 1), ("decel_r_rod", 1),
     ("n_seg_cap", 1), ("seg_cap", 4 * MAX_SEGMENTS),   # (length, a0, a1, a2) per segment
     ("n_seg_rod", 1), ("seg_rod", 4 * MAX_SEGMENTS),
     # fluid

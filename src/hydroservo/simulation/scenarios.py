@@ -331,6 +331,7 @@ def _runaway_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
     # the steady hard-over velocity: the median speed over the second half of the free run from
     # the start to the cushion entry (the spool open, the chambers' transients over)
     x_entry = ch.get("stroke") - ch.get("cushion_len_rod") if sign > 0 else ch.get("cushion_len_cap")
+    x_entry -= sign * ch.get("decel_range_rod" if sign > 0 else "decel_range_cap")  # a deceleration valve's range
     x_half = 0.5 * (x0 + x_entry)
     lo, hi = sorted((x_half, x_entry))
     run = (x >= lo) & (x <= hi) & (sign * v > 0.0)

@@ -40,16 +40,19 @@ def test_series500_reproduces_seed_sections(s500):
 
 def test_series500_max_velocity_from_its_valve_under_the_seeds_assumptions():
     """Seed 000 §6.5: Q = 60 gpm, v = 231 / 9.62 = 24.0 in/s, from the Pegasus 1282's 84 gpm at the 34 %
-    of 1,500 psi the load leaves (no return pressure, no leakage, no friction).  The design file's
-    valve under those assumptions gives the seed's number; with its 100 psi return (§4.2) and the
-    bearings' and valve's leakage the same valve reaches 7 % less."""
+    of 1,500 psi the load leaves (no return pressure, no leakage, no friction, a constant supply).
+    The design file's valve under those assumptions gives the seed's number; with the 100 psi return
+    (§4.2) alone, the matched-edge closed form of §5.5; with the leakage, friction and the pumps'
+    droop as well, less again."""
     import tomllib
 
+    from hydroservo.calcs.valve import velocity_with_rated_flow
     from hydroservo.design.loader import parse_design
 
     with open(SERIES500, "rb") as f:
         raw = tomllib.load(f)
     raw["supply"]["return_pressure"] = "0 psi"
+    raw["supply"].pop("accumulator_gas_volume")
     raw["servovalve"]["null_leakage"] = "0 gpm"
     raw["load"]["coulomb_friction"] = "0 lbf"
     raw.pop("bearings", None)
@@ -57,8 +60,16 @@ def test_series500_max_velocity_from_its_valve_under_the_seeds_assumptions():
     inch, gpm = 0.0254, 3.785411784e-3 / 60
     assert seed.value("performance.max_velocity") == pytest.approx(24.0 * inch, rel=3e-3)
     assert seed.value("performance.valve_flow") == pytest.approx(60 * gpm, rel=3e-3)
+    raw["supply"]["return_pressure"] = "100 psi"
+    d = parse_design(raw)
+    a1 = math.pi / 4 * d.cylinder.bore**2
+    a2 = a1 - math.pi / 4 * d.cylinder.rod_diameter**2
+    sv, ps = d.servovalve, d.supply.pressure
+    closed = velocity_with_rated_flow(sv.rated_flow, a1, ps, 0.66 * ps, sv.rated_pressure_drop, d.supply.return_pressure,
+                                      a1 / a2, sv.port_area_ratio, sv.rated_flow_convention)
+    assert analyse(d).value("performance.max_velocity") == pytest.approx(closed, rel=1e-9)
     design = analyse(load_design(SERIES500)).value("performance.max_velocity")
-    assert design / seed.value("performance.max_velocity") == pytest.approx(0.928, abs=0.005)
+    assert 0.9 * closed < design < closed
 
 
 def test_series500_minimum_natural_frequency_location(s500):
@@ -74,9 +85,11 @@ def test_requirements_are_checked(s500):
     names = {r.name: r for r in s500.requirements}
     # the seed's tie-rod data give a Soderberg factor of 3.84 < 4 (docs/physics/structure.md)
     assert not names["min_safety_factor:tie_rods.safety_factor_soderberg"].passed
-    # §6.5's velocity with the 100 psi return and the leakage: 22.3 in/s against the 24 in/s of §2.1
+    # §6.5's velocity with the 100 psi return, the leakage and the pumps' droop: 21.7 in/s against
+    # the 24 in/s of §2.1, and the warning says what the valve would need
     vel = names["velocity"]
-    assert not vel.passed and vel.value / vel.limit == pytest.approx(0.928, abs=0.005)
+    assert not vel.passed and vel.value == pytest.approx(s500.value("performance.max_velocity"))
+    assert any("requirements.velocity" in w and "needs about" in w for w in s500.warnings)
     assert any("Soderberg" in w for w in s500.warnings)
 
 

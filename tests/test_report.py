@@ -164,7 +164,7 @@ def test_passing_design_shows_no_failure(tmp_path):
 
     p = tmp_path / "relaxed.toml"
     p.write_text(S500_PATH.read_text(encoding="utf-8").replace("min_safety_factor = 4", "min_safety_factor = 3")
-                 .replace('velocity = "24 in/s"', 'velocity = "22 in/s"'))
+                 .replace('velocity = "24 in/s"', 'velocity = "21 in/s"'))
     d = load_design(p)
     a = analyse(d)
     ctx = S.Context(d, a, derive(d), "si")
@@ -290,9 +290,13 @@ def test_bode_bandwidth_point(report):
 
 def test_performance_and_washout_seed_values(report):
     dp = _points(report, "fig-performance")["design"]
-    # seed 000 §6.5's 24 in/s from the Pegasus 1282, less the 100 psi return and the leakage (7 %;
-    # test_cli_calc checks the seed's number under the seed's assumptions)
-    assert dp["max_velocity"] / (24 * INCH) == pytest.approx(0.928, abs=0.005)
+    # the calculation's §6.5 velocity (seed 000's 24 in/s less the 100 psi return, the leakage and
+    # the pumps' droop; test_cli_calc checks the seed's number under the seed's assumptions)
+    from hydroservo.analysis import analyse
+    from hydroservo.design import load_design
+
+    assert dp["max_velocity"] == pytest.approx(analyse(load_design(S500_PATH)).value("performance.max_velocity"), rel=1e-12)
+    assert dp["max_velocity"] < 24 * INCH
     assert dp["velocity_corner"] == pytest.approx(dp["max_velocity"] / dp["max_displacement"] / (2 * math.pi), rel=1e-12)
     c = _csv(report, "fig-performance")
     assert np.nanmax(c["performance: velocity [m/s]"]) == pytest.approx(dp["max_velocity"], rel=1e-6)

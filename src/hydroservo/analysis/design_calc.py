@@ -231,7 +231,7 @@ def _hardover_velocity(d: Design, x: Derived, force: float) -> float:
     :func:`hydroservo.calcs.hardover.steady_full_opening`: the asymmetric valve in the design's
     rating convention, less the bearings' and the valve's null leakage, against the friction
     and the bearings' film damping beside ``force``; 0 where the load stalls the jack."""
-    from hydroservo.analysis.losses import bearing_terms, null_leakage_conductance
+    from hydroservo.analysis.losses import bearing_terms, null_leakage_conductance, pump_supply_pressure
     from hydroservo.calcs.hardover import steady_full_opening
     from hydroservo.calcs.valve import land_coefficient_from_rating
 
@@ -244,9 +244,17 @@ def _hardover_velocity(d: Design, x: Derived, force: float) -> float:
     film, g_cap, g_rod, g_int = bearing_terms(d, x)
     k = land_coefficient_from_rating(sv.rated_flow, sv.rated_pressure_drop, 1.0, sv.rated_flow_convention,
                                      sv.port_area_ratio)
-    v, _p1, _p2 = steady_full_opening(k, sv.port_area_ratio, x.cap_area, x.rod_end_area, d.supply.pressure,
-                                      d.supply.return_pressure, force, d.load.coulomb_friction,
-                                      d.load.viscous_friction + film, null_leakage_conductance(d), g_cap, g_rod, g_int)
+    g_null = null_leakage_conductance(d)
+    ps = d.supply.pressure
+    for _ in range(20):  # a pump supply droops with the flow it delivers: fixed point in the supply pressure
+        v, p1, p2 = steady_full_opening(k, sv.port_area_ratio, x.cap_area, x.rod_end_area, ps, d.supply.return_pressure,
+                                        force, d.load.coulomb_friction, d.load.viscous_friction + film, g_null,
+                                        g_cap, g_rod, g_int)
+        q_in = k * math.sqrt(max(ps - p1, 0.0)) + g_null * (2.0 * ps - p1 - p2)  # drawn from supply
+        ps_new = pump_supply_pressure(d, q_in)
+        if abs(ps_new - ps) < 1e-9 * d.supply.pressure:
+            break
+        ps = ps_new
     return v
 
 

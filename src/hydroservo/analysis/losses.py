@@ -10,6 +10,10 @@ from hydroservo.calcs import bearings as _bearings  # noqa: F401  (registers con
 from hydroservo.calcs import registry
 from hydroservo.design.schema import Design
 
+#: Pressure-compensated pump: its flow falls to zero over the top 3 % of the compensator
+#: setting (the setting is the supply pressure), so delivering Q it holds p_s (1 - 0.03 Q/Q_pump).
+PUMP_BAND_FRACTION = 0.03
+
 #: Servovalve null leakage as a fraction of rated flow when ``servovalve.null_leakage`` is
 #: absent: 0.5 %, the order of a new two-stage servovalve's internal leakage at null.
 NULL_LEAKAGE_FRACTION = 0.005
@@ -42,6 +46,17 @@ def bearing_terms(design: Design, x: Derived) -> tuple[float, float, float, floa
         else:
             leak_rod += out["bearing.leakage_1"] / dp1
     return b_total, leak_cap, leak_rod, leak_int
+
+
+def pump_supply_pressure(design: Design, flow: float) -> float:
+    """Supply pressure a pump-and-accumulator supply holds while delivering ``flow`` steadily
+    (the compensator's droop, PUMP_BAND_FRACTION); the set pressure for a constant supply.
+    Beyond the pump's flow no steady state exists (the accumulators discharge): the droop is
+    taken at the pump's full flow."""
+    sup = design.supply
+    if sup.flow is None or sup.accumulator_gas_volume is None:
+        return sup.pressure
+    return sup.pressure * (1.0 - PUMP_BAND_FRACTION * min(flow / sup.flow, 1.0))
 
 
 def null_leakage(design: Design) -> float:

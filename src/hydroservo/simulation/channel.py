@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hydroservo.analysis.derived import Derived, derive
-from hydroservo.analysis.losses import NULL_LEAKAGE_FRACTION, bearing_terms, null_leakage_conductance
+from hydroservo.analysis.losses import NULL_LEAKAGE_FRACTION, PUMP_BAND_FRACTION, bearing_terms, null_leakage_conductance
 from hydroservo.calcs import registry
 from hydroservo.calcs.valve import land_coefficient_from_rating, velocity_with_rated_flow
 from hydroservo.design.schema import Cushion, Design
@@ -46,7 +46,7 @@ DEFAULTS = {
     "anticav_crack": (0.2e5, "Pa: anti-cavitation check valve cracking pressure"),
     "anticav_full_drop": (1e5, "Pa: anti-cavitation check valves pass rated flow at 1 bar"),
     "smooth_fraction": (2e-3, "pressure band (fraction of supply) over which valve characteristics are smoothed"),
-    "pump_band": (0.03, "pressure-compensated pump: flow falls to zero over 3 % of the compensator setting"),
+    "pump_band": (PUMP_BAND_FRACTION, "pressure-compensated pump: flow falls to zero over 3 % of the compensator setting"),
     "accumulator_polytropic": (1.4, "accumulator gas: adiabatic (fast transients)"),
     "loop_gain_fraction": (0.05, "position loop gain = 0.05 x the lower of the lowest hydraulic and the spool natural "
                            "frequency (rad/s) when not given: about 6 dB gain margin at a hydraulic damping ratio of 0.05"),

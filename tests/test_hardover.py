@@ -24,7 +24,8 @@ def test_loss_free_balance_is_the_matched_edge_closed_form():
     a1, a2, ps, pt, m = 9.62 * IN**2, 4.71 * IN**2, 1500 * PSI, 100 * PSI, 0.49
     k = land_coefficient_from_rating(84 * GPM, 1000 * PSI, 1.0, "matched_actuator", m)
     f = 0.66 * ps
-    v, p1, p2 = steady_full_opening(k, m, a1, a2, ps, pt, f * a1)
+    v, p1, p2, q_s = steady_full_opening(k, m, a1, a2, ps, pt, f * a1)
+    assert q_s == pytest.approx(a1 * v, rel=1e-10)  # no leakage: all the supply's flow moves the piston
     v_ref = velocity_with_rated_flow(84 * GPM, a1, ps, f, 1000 * PSI, pt, a1 / a2, m, "matched_actuator")
     assert v == pytest.approx(v_ref, rel=1e-10)
     assert p1 * a1 - p2 * a2 == pytest.approx(f * a1, rel=1e-10)
@@ -35,11 +36,12 @@ def test_leakage_across_a_symmetric_piston_closed_form():
     each land takes s = (ps - pt - (F + Fc)/A) / 2 and v = (k sqrt(s) - g (F + Fc)/A) / A."""
     a, ps, pt, k, g = 1e-3, 20e6, 0.3e6, 2e-6, 3e-12
     force, fc = 8e3, 400.0
-    v, p1, p2 = steady_full_opening(k, 1.0, a, a, ps, pt, force, coulomb=fc, g_int=g)
+    v, p1, p2, q_s = steady_full_opening(k, 1.0, a, a, ps, pt, force, coulomb=fc, g_int=g)
     dp = (force + fc) / a
     s = (ps - pt - dp) / 2.0
     assert v == pytest.approx((k * math.sqrt(s) - g * dp) / a, rel=1e-10)
     assert p1 - p2 == pytest.approx(dp, rel=1e-10)
+    assert q_s == pytest.approx(k * math.sqrt(s), rel=1e-10)  # the leak returns inside the jack
 
 
 def test_a_load_beyond_the_supply_is_a_calculation_error():

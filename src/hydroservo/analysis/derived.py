@@ -45,6 +45,7 @@ class Derived:
     area_ratio: float
     load_mass: float
     gravity: float
+    axial_gravity: float  # gravity's component along the jack, opposing extension (load.orientation)
     fluid: FluidState
     design_pressure: float  # structural design pressure: relief setting, else supply
 
@@ -111,6 +112,8 @@ def derive(design: Design) -> Derived:
     rod = math.pi / 4 * c.rod_diameter**2
     cap = math.pi / 4 * c.bore**2 - (rod if c.double_rod else 0.0)
     g = design.performance.gravity
+    ld = design.load
+    g_axial = {"vertical": g, "horizontal": 0.0}.get(ld.orientation, g * math.cos(ld.inclination))
     return Derived(
         bore_area=math.pi / 4 * c.bore**2,
         cap_area=cap,
@@ -119,6 +122,7 @@ def derive(design: Design) -> Derived:
         area_ratio=cap / (cap - rod),
         load_mass=design.load.mass if design.load.mass is not None else design.load.weight / g,
         gravity=g,
+        axial_gravity=g_axial,
         fluid=fluid_state(design),
         design_pressure=design.supply.relief_pressure or design.supply.pressure,
     )

@@ -233,9 +233,7 @@ def _hardover_velocity(d: Design, x: Derived, force: float) -> float:
     and the bearings' film damping beside ``force``; 0 where the load stalls the jack."""
     from hydroservo.analysis.losses import bearing_terms, null_leakage_conductance, pump_supply_pressure
     from hydroservo.calcs.hardover import steady_full_opening
-    from hydroservo.calcs.valve import land_coefficient_from_rating
-
-    from hydroservo.calcs.valve import metered_edge_pressure_drop
+    from hydroservo.calcs.valve import land_coefficient_from_rating, metered_edge_pressure_drop
 
     sv = d.servovalve
     if metered_edge_pressure_drop(d.supply.pressure, d.supply.return_pressure, force / x.cap_area, x.area_ratio,
@@ -247,11 +245,10 @@ def _hardover_velocity(d: Design, x: Derived, force: float) -> float:
     g_null = null_leakage_conductance(d)
     ps = d.supply.pressure
     for _ in range(20):  # a pump supply droops with the flow it delivers: fixed point in the supply pressure
-        v, p1, p2 = steady_full_opening(k, sv.port_area_ratio, x.cap_area, x.rod_end_area, ps, d.supply.return_pressure,
-                                        force, d.load.coulomb_friction, d.load.viscous_friction + film, g_null,
-                                        g_cap, g_rod, g_int)
-        q_in = k * math.sqrt(max(ps - p1, 0.0)) + g_null * (2.0 * ps - p1 - p2)  # drawn from supply
-        ps_new = pump_supply_pressure(d, q_in)
+        v, _p1, _p2, q_supply = steady_full_opening(k, sv.port_area_ratio, x.cap_area, x.rod_end_area, ps,
+                                                    d.supply.return_pressure, force, d.load.coulomb_friction,
+                                                    d.load.viscous_friction + film, g_null, g_cap, g_rod, g_int)
+        ps_new = pump_supply_pressure(d, q_supply)
         if abs(ps_new - ps) < 1e-9 * d.supply.pressure:
             break
         ps = ps_new
@@ -261,9 +258,7 @@ def _hardover_velocity(d: Design, x: Derived, force: float) -> float:
 def static_load_force(d: Design, x: Derived) -> float:
     """The load opposing extension at constant velocity: the weight's axial share less the
     constant external force (the simulator's f_load at rest, springs at mid-stroke)."""
-    ld = d.load
-    g_axial = {"vertical": x.gravity, "horizontal": 0.0}.get(ld.orientation, x.gravity * math.cos(ld.inclination))
-    return x.load_mass * g_axial - ld.external_force
+    return x.load_mass * x.axial_gravity - d.load.external_force
 
 
 def valve_flow_at_max_velocity(d: Design, x: Derived) -> float:
@@ -322,8 +317,7 @@ def cushion_design_push(d: Design, x: Derived, end: str, weight: float) -> float
     on the driving area less return on the other, with the weight's axial share against it
     at the rod end of a vertical jack (extending lifts it) and with it at the cap end."""
     ps, pr = d.supply.pressure, d.supply.return_pressure
-    g_share = weight if d.load.orientation == "vertical" else (
-        weight * math.cos(d.load.inclination) if d.load.orientation == "inclined" else 0.0)
+    g_share = weight * x.axial_gravity / x.gravity
     if end == "cap":
         return weight if d.load.orientation == "vertical" else ps * x.rod_end_area - pr * x.cap_area + g_share
     return ps * x.cap_area - pr * x.rod_end_area - g_share

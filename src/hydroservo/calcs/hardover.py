@@ -31,7 +31,8 @@ from hydroservo.errors import CalculationError
 
 def _residuals(v: float, p1: float, k: float, m: float, a1: float, a2: float, ps: float, pt: float, force: float,
                coulomb: float, viscous: float, g_null: float, g_cap: float, g_rod: float, g_int: float):
-    """(cap-side flow balance, rod-side flow balance) at velocity v and cap pressure p1 (extension)."""
+    """(cap-side flow balance, rod-side flow balance, rod pressure, flow drawn from supply) at
+    velocity v and cap pressure p1 (extension)."""
     p2 = (p1 * a1 - force - coulomb - viscous * v) / a2
     s1, s4 = ps - p1, p2 - pt
     q_in = k * math.copysign(math.sqrt(abs(s1)), s1) + g_null * (ps - p1) - g_null * (p1 - pt)
@@ -39,13 +40,16 @@ def _residuals(v: float, p1: float, k: float, m: float, a1: float, a2: float, ps
     q_int = g_int * (p1 - p2)
     r_cap = q_in - a1 * v - q_int - g_cap * (p1 - pt)
     r_rod = q_out - a2 * v - q_int + g_rod * (p2 - pt)
-    return r_cap, r_rod, p2
+    # from supply: the open P->A edge and the null leakage of both supply edges
+    q_supply = k * math.copysign(math.sqrt(abs(s1)), s1) + g_null * (ps - p1) + g_null * (ps - p2)
+    return r_cap, r_rod, p2, q_supply
 
 
 def steady_full_opening(k: float, m: float, a1: float, a2: float, ps: float, pt: float, force: float,
                         coulomb: float = 0.0, viscous: float = 0.0, g_null: float = 0.0, g_cap: float = 0.0,
-                        g_rod: float = 0.0, g_int: float = 0.0) -> tuple[float, float, float]:
-    """Steady extension velocity and chamber pressures (v, p1, p2) at full opening.
+                        g_rod: float = 0.0, g_int: float = 0.0) -> tuple[float, float, float, float]:
+    """Steady extension velocity, chamber pressures and the flow drawn from supply
+    (v, p1, p2, q_supply) at full opening.
 
     ``k``: supply-edge land coefficient at full opening (m^3/s/Pa^0.5,
     :func:`hydroservo.calcs.valve.land_coefficient_from_rating` with x_max = 1); ``m``:
@@ -66,12 +70,12 @@ def steady_full_opening(k: float, m: float, a1: float, a2: float, ps: float, pt:
     scale_q, scale_p, scale_v = max(k * math.sqrt(s), 1e-30), max(ps, 1.0), max(v, 1e-12)
     args = (k, m, a1, a2, ps, pt, force, coulomb, viscous, g_null, g_cap, g_rod, g_int)
     for _ in range(50):
-        f1, f2, _p2 = _residuals(v, p1, *args)
+        f1, f2, _p2, _q = _residuals(v, p1, *args)
         if max(abs(f1), abs(f2)) < 1e-13 * scale_q:
             break
         dv, dp = 1e-7 * scale_v, 1e-7 * scale_p
-        a11, a21, _ = _residuals(v + dv, p1, *args)
-        a12, a22, _ = _residuals(v, p1 + dp, *args)
+        a11, a21, _, _ = _residuals(v + dv, p1, *args)
+        a12, a22, _, _ = _residuals(v, p1 + dp, *args)
         j11, j21, j12, j22 = (a11 - f1) / dv, (a21 - f2) / dv, (a12 - f1) / dp, (a22 - f2) / dp
         det = j11 * j22 - j12 * j21
         if det == 0.0 or not math.isfinite(det):
@@ -83,8 +87,8 @@ def steady_full_opening(k: float, m: float, a1: float, a2: float, ps: float, pt:
         while lam > 1e-6 and ps - (p1 - lam * step_p) <= 0.0:
             lam *= 0.5
         v, p1 = v - lam * step_v, p1 - lam * step_p
-    f1, f2, p2 = _residuals(v, p1, *args)
+    f1, f2, p2, q_supply = _residuals(v, p1, *args)
     if not (math.isfinite(v) and max(abs(f1), abs(f2)) < 1e-9 * scale_q):
         raise CalculationError(f"the steady full-opening balance did not converge (v = {v:.6g} m/s, "
                                f"residuals {f1:.3g}, {f2:.3g} m^3/s)")
-    return v, p1, p2
+    return v, p1, p2, q_supply

@@ -250,7 +250,7 @@ class Channel:
         # load and friction
         mass = x.load_mass
         put("mass", mass)
-        g_axial = {"vertical": x.gravity, "horizontal": 0.0}.get(ld.orientation, x.gravity * math.cos(ld.inclination))
+        g_axial = x.axial_gravity
         put("gravity_axial", g_axial)
         put("spring_rate", ld.spring_rate)
         put("spring_x0", c.stroke / 2)

@@ -71,6 +71,26 @@ def oil_column_stiffness(position: Any, bulk_modulus: float, cap_area: float, ro
         return _out(bulk_modulus * (cap_area**2 / np.asarray(v1) + rod_end_area**2 / np.asarray(v2)))
 
 
+def spring_factor(position: Any, cap_area: float, rod_end_area: float, stroke: float) -> Any:
+    """The factor of seed 000 eq. 2.17, k / beta = A1 / S + A2 / (L - S) = [L A1 - (A1 - A2) S] / [S (L - S)]
+    (both columns, no line volumes; a length).  The seed quotes "a broad minimum value of .43 near
+    S = 30 inches" rising "to about .68 for S = 15 or 45 inches" (inches); the Series 500 areas give
+    0.535, 0.769 and 0.887 in, and the seed's three values are those of areas of about 8.8 and
+    3.4 in^2 (:func:`areas_from_spring_factor`; docs/platform.md)."""
+    x = np.asarray(position, dtype=float)
+    with np.errstate(divide="ignore"):
+        return _out(cap_area / x + rod_end_area / (stroke - x))
+
+
+def areas_from_spring_factor(positions, factors, stroke: float) -> tuple[float, float]:
+    """The cap and rod-end areas (A1, A2) whose eq. 2.17 factor A1/S + A2/(L - S) fits the given
+    factors at the given positions best (linear least squares; exact for two points)."""
+    x = np.asarray(positions, dtype=float)
+    a = np.column_stack([1.0 / x, 1.0 / (stroke - x)])
+    (a1, a2), *_ = np.linalg.lstsq(a, np.asarray(factors, dtype=float), rcond=None)
+    return float(a1), float(a2)
+
+
 def min_stiffness_position(cap_area: float, rod_end_area: float, stroke: float,
                            cap_line_volume: float = 0.0, rod_line_volume: float = 0.0) -> float:
     """Position of the minimum of :func:`oil_column_stiffness` (closed form).

@@ -24,7 +24,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from hydroservo import __version__
-from hydroservo.cli.paths import figure_option, folder_option, table_option, writing
+from hydroservo.cli.paths import figure_option, folder_option, table_option, toml_option, writing
 from hydroservo.errors import HydroservoError
 
 app = typer.Typer(
@@ -1007,8 +1007,63 @@ def platform_modes(
                        " ".join(f"{m['frequency']:.2f}" for m in row["open"]),
                        " ".join(f"{m['frequency']:.2f}" for m in row["eq_2_26"]))
         out.print(t2)
+        from hydroservo.platform.modes import seed_comparison
+
+        t3 = Table(title="seed 000 §2.3.1 table beside ours (eq. 2.26) and the SAP IV model of §2.3.2 [Hz]",
+                   title_justify="left")
+        for col in ("mode", "seed S=30", "ours S=30", "seed S=15/45", "ours, seed's way", "ours S=15", "ours S=45", "SAP IV"):
+            t3.add_column(col, justify="left" if col == "mode" else "right")
+
+        def f2(v):
+            return "-" if v is None else f"{v:.2f}"
+
+        for r in seed_comparison(tab):
+            t3.add_row(r["label"], f2(r["seed_30"]), f2(r["ours_30"]), f2(r["seed_15_45"]), f2(r["ours_seed_convention"]),
+                       f2(r["ours_15"]), f2(r["ours_45"]), f2(r["sap_iv"]))
+        out.print(t3)
+        out.print("seed's way: its S = 15 / 45 in row keeps the S = 30 in geometry and raises the eq. 2.17 factor from "
+                  "0.43 to 0.68 (every mode x 1.2575). The six platform modes are oil-column (hydraulic) modes of the "
+                  "rigid payload; SAP IV's 14-48 Hz lateral cylinder modes and the measured 50 Hz are structural "
+                  "(beam modes of the jacks: `hydroservo calc`, beam.*; docs/platform.md).")
     if plot is not None:
         out.print(f"figure: {plot}")
+
+
+@platform_app.command("identify")
+@handles_errors
+def platform_identify(
+    platform_file: Annotated[Path, typer.Argument(metavar="PLATFORM", help="starting platform file (TOML, joint circles)")],
+    data: Annotated[Path, typer.Option("--data", help="modes and leg loads to fit (TOML; examples/data/series500-modes.toml has the seed's)")],
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", callback=toml_option, help="write the identified platform file here (.toml)")] = None,
+    fit: Annotated[Optional[str], typer.Option("--fit", help="comma-separated parameters to fit (default: bulk_modulus, cg_height, "
+                                                              "inertia_x, inertia_y, inertia_z, base_radius, top_radius; also mass, "
+                                                              "base_half_angle, top_half_angle)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="machine-readable SI output")] = False,
+):
+    """Fit payload inertia, cg height, joint circles and the oil's effective bulk modulus to measured
+    or published modes and leg loads (seed 000 §2.3.1 eq. 2.26, §2.3.4) by weighted least squares,
+    with each parameter's uncertainty and the residual of each datum."""
+    from hydroservo.cli.render import render_identification
+    from hydroservo.design.toml_file import read_toml
+    from hydroservo.platform.geometry import load_platform
+    from hydroservo.platform.identify import DEFAULT_FIT, identify, load_mode_data, write_identified_platform
+
+    p = load_platform(platform_file)
+    md = load_mode_data(data)
+    names = DEFAULT_FIT if fit is None else tuple(f.strip() for f in fit.split(",") if f.strip())
+    with err.status("fitting the platform to the modes and loads ...", spinner="dots"):
+        ident = identify(p, md, names)
+    if output is not None:
+        with writing("--output", output):
+            write_identified_platform(ident, read_toml(platform_file), platform_file, output)
+    if as_json:
+        res = ident.as_dict()
+        res["output"] = str(output) if output is not None else None
+        _print_json(res)
+        return
+    render_identification(out, ident, f"{escape(p.title)}: identified from {escape(md.title or str(data))}")
+    if output is not None:
+        out.print(f"identified platform: {output}  (check: hydroservo platform modes {output} --table)")
 
 
 @platform_app.command("loads")

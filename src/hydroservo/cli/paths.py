@@ -82,6 +82,8 @@ def _callback(check):
 
 #: ``callback=`` of an option naming a time-history table (.parquet or .csv)
 table_option = _callback(lambda p: check_output_file(p, TABLE_SUFFIXES))
+#: ``callback=`` of an option naming a TOML file to write
+toml_option = _callback(lambda p: check_output_file(p, (".toml",)))
 #: ``callback=`` of an option naming a figure
 figure_option = _callback(check_figure)
 #: ``callback=`` of an option naming an output folder

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
@@ -72,3 +74,33 @@ def render_analysis(console: Console, result, system: str) -> None:
             t.add_row(r.label, _fmt(r.value, r.unit, None, system), f"{r.relation} {_fmt(r.limit, r.unit, None, system)}",
                       "[green]pass[/]" if r.passed else "[red]FAIL[/]")
         console.print(t)
+
+
+def render_identification(console: Console, ident, title: str) -> None:
+    """Fitted parameters (start, fitted +- 1 sigma, what fixed them) and each datum's residual."""
+    t = Table(title=title, title_justify="left")
+    for col in ("parameter", "start", "fitted", "1 sigma", "fixed by"):
+        t.add_column(col, justify="left" if col in ("parameter", "fixed by") else "right")
+    for prm in ident.fitted:
+        def show(v, prm=prm):
+            return f"{units.to_unit(v, prm.unit, prm.display):.5g} {prm.display}"
+        spread = (f"x/÷ {math.exp(prm.log_sigma):.3g}" if prm.log_sigma is not None and prm.log_sigma > 0.1
+                  else show(prm.sigma))
+        t.add_row(prm.name, show(prm.prior), show(prm.value), spread, prm.determined_by)
+    console.print(t)
+    t2 = Table(title="data against the identified platform", title_justify="left")
+    for col in ("datum", "at", "given", "identified", "residual", "residual / sigma"):
+        t2.add_column(col, justify="left" if col == "datum" else "right")
+    for d in ident.data:
+        if d.kind == "mode":
+            at, given, got = f"S = {d.at / 0.0254:.4g} in", f"{d.target:.4g} Hz", f"{d.model:.4g} Hz"
+            name = d.label.replace("_", "-")
+        else:
+            at = f"L = {d.at / 0.0254:.4g} in"
+            given, got = units.format_quantity(d.target, "N", "us"), units.format_quantity(d.model, "N", "us")
+            name = d.label
+        t2.add_row(name, at, given, got, f"{100 * d.residual:+.2f} %", f"{d.residual / d.sigma:+.2f}")
+    console.print(t2)
+    console.print(f"chi-square {ident.chi2:.4g} for {ident.dof} degrees of freedom")
+    for n in ident.notes:
+        console.print(f"note: {escape(n)}")

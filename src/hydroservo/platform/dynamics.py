@@ -153,6 +153,8 @@ class PlatformModel:
                 ch.set(f"stop_damping{end}", 2.0 * 0.3 * math.sqrt(ch.get(f"stop_stiffness{end}") * leg_mass))
             s0 = ch.get("lugre_sigma0")
             ch.set("lugre_sigma1", 2.0 * 0.7 * math.sqrt(s0 * leg_mass) * 0.1)
+            if platform.bulk_modulus is not None:
+                ch.set("bulk_modulus", platform.bulk_modulus)   # legs.bulk_modulus: the platform's effective value
             ch.set("cmd_type", CL.CMD_EXTERNAL)
             ch.set("control_mode", CL.CTRL_POSITION)
             ch.set("bookkeeping", 0)

@@ -53,6 +53,7 @@ SignedAngle = q("rad", positive=False)
 SignedLength = q("m", positive=False)
 Mass = q("kg")
 Force = q("N")
+Pressure = q("Pa")
 
 N_LEGS = 6
 
@@ -130,6 +131,10 @@ class Legs(_Section):
     tube_cg_from_base: LengthNN | None = Field(None, description="distance of the tube's centre of gravity from the base joint")
     base_joint_max_angle: Angle | None = Field(None, description="largest angle of a leg from the base joint axis (z)")
     top_joint_max_angle: Angle | None = Field(None, description="largest angle of a leg from the upper joint axis (platform -z)")
+    bulk_modulus: Pressure | None = Field(None, description="effective bulk modulus of the oil in all six legs, in place of the "
+                                                            "actuator designs' fluid.bulk_modulus (e.g. identified from measured "
+                                                            "modes by `hydroservo platform identify`: entrained air, hose and seal "
+                                                            "compliance lower it)")
 
     @field_validator("actuator")
     @classmethod
@@ -233,6 +238,7 @@ class Platform:
     actuators: list[Design]
     actuator_paths: list[str]
     spec: PlatformFile
+    bulk_modulus: float | None = None
     source_path: str = "<platform>"
     notes: list[str] = field(default_factory=list)
 
@@ -394,6 +400,7 @@ def parse_platform(raw: dict, path: str = "<platform>", platform_dir: str | None
         pilot=np.asarray(spec.pilot.position, float) if spec.pilot is not None else None,
         accelerometers={a.name: np.asarray(a.position, float) for a in spec.accelerometers},
         actuators=actuators, actuator_paths=full_paths, spec=spec, source_path=path, notes=notes,
+        bulk_modulus=lg.bulk_modulus,
     )
 
 

@@ -38,11 +38,29 @@ from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel
 from hydroservo.simulation import layout as CL
 
-#: seed 000 §2.3.1 table (Hz): modes at S = 30 in and at S = 15 or 45 in
+#: seed 000 §2.3.1 table (Hz): modes at S = 30 in and at S = 15 or 45 in.  The OCR gives the
+#: second sway-roll mode at S = 30 in as "14.%": read as 14.4 Hz, since the S = 15 / 45 in row is
+#: the S = 30 in row times 1.2575 in the five legible modes (= sqrt(0.68 / 0.43), the eq. 2.17 spring
+#: factors the seed quotes) and 18.1 / 1.2575 = 14.39
 SEED_MODES = {
     "labels": ("surge-pitch", "surge-pitch", "heave", "sway-roll", "sway-roll", "yaw"),
-    "S=30in": (4.5, 26.6, 8.27, 4.53, 14.6, 15.6),
+    "S=30in": (4.5, 26.6, 8.27, 4.53, 14.4, 15.6),
     "S=15/45in": (5.74, 33.4, 10.4, 5.7, 18.1, 19.5),
+}
+#: seed 000 §2.3.1: "the factor in this equation has a broad minimum value of .43 near S = 30 inches and
+#: rises to about .68 for S = 15 or 45 inches"; its S = 15 / 45 in modes are the S = 30 in geometry with
+#: the stiffness raised in this ratio (docs/platform.md)
+SEED_SPRING_FACTOR_RATIO = 0.68 / 0.43
+
+#: seed 000 §2.3.2: the motion system's modes at the upper platform's centroid from the SAP IV finite
+#: element model (oil columns as trusses, cylinder and rod as beams; the seed's Reference 5)
+SAP_IV_MODES = {
+    "labels": ("surge-pitch", "sway-roll", "heave", "surge-pitch", "sway-roll", "yaw"),
+    "frequency": (6.1, 6.1, 11.3, 18.2, 18.2, 27.6),
+    "seed_names": ("horizontal motion", "horizontal motion", "vertical motion", "combined pitch and roll",
+                   "combined pitch and roll", "yaw motion"),
+    "lateral_cylinder": (14.0, 48.0),   # "lateral cylinder vibration 14 to 48 Hz, 11 modes"
+    "measured_structural": 50.0,        # §2.3.1: the measured 50 Hz mode "cannot have its origin in the oil"
 }
 
 
@@ -128,9 +146,10 @@ def linearised_modes(model: PlatformModel, q0=None, valves: str = "closed") -> t
     return modes, info
 
 
-def stiffness_modes(model: PlatformModel, q0=None) -> tuple[list[Mode], dict]:
+def stiffness_modes(model: PlatformModel, q0=None, stiffness_scale: float = 1.0) -> tuple[list[Mode], dict]:
     """Seed 000 eq. 2.26: eigenvalues of M^-1 (A - k B B^T), with the blocked-port oil-column
-    stiffness k of eq. 2.17 at each leg's position (line and dead volumes included)."""
+    stiffness k of eq. 2.17 at each leg's position (line and dead volumes included), times
+    ``stiffness_scale`` (the seed's own S = 15 / 45 in row: :data:`SEED_SPRING_FACTOR_RATIO`)."""
     q0 = np.zeros(6) if q0 is None else np.asarray(q0, float)
     model = model.copy()
     model.hold(q0)
@@ -164,7 +183,7 @@ def stiffness_modes(model: PlatformModel, q0=None) -> tuple[list[Mode], dict]:
         x = float(lengths[i] - p[D.PP_LMIN + i])
         ks[i] = float(oil_column_stiffness(x, ch.get("bulk_modulus"), ch.get("area_cap"), ch.get("area_rod"),
                                            ch.get("stroke"), ch.get("vol_cap") + ch.get("vol_line_cap"),
-                                           ch.get("vol_rod") + ch.get("vol_line_rod")))
+                                           ch.get("vol_rod") + ch.get("vol_line_rod"))) * stiffness_scale
     S = MA - C @ np.diag(ks) @ G
     lam2, vecs = np.linalg.eig(S)
     modes = []
@@ -207,6 +226,11 @@ def mode_table(model: PlatformModel, heaves=None) -> dict:
         xs = seed_s if stroke > max(seed_s) else [0.5 * stroke, 0.3 * stroke, 0.7 * stroke]
         heaves = [heave_for_leg_position(model, x) for x in xs]
     rows = []
+    seed_like = None
+    if heaves and stroke > 30 * 0.0254:
+        # the seed's S = 15 / 45 in row: its S = 30 in geometry with the eq. 2.17 factor 0.68 for 0.43
+        q30 = np.array([0.0, 0.0, heave_for_leg_position(model, 30 * 0.0254), 0.0, 0.0, 0.0])
+        seed_like = [m.as_dict() for m in stiffness_modes(model, q30, SEED_SPRING_FACTOR_RATIO)[0]]
     for z in heaves:
         q0 = np.array([0.0, 0.0, z, 0.0, 0.0, 0.0])
         closed, info = linearised_modes(model, q0, "closed")
@@ -215,4 +239,43 @@ def mode_table(model: PlatformModel, heaves=None) -> dict:
         rows.append({"heave": z, "leg_position": info["leg_positions"][0],
                      "closed": [m.as_dict() for m in closed], "open": [m.as_dict() for m in opened],
                      "eq_2_26": [m.as_dict() for m in eq226], "leg_stiffness": info226["leg_stiffness"][0]})
-    return {"operating_points": rows, "seed": {k: list(v) for k, v in SEED_MODES.items()}}
+    return {"operating_points": rows, "seed": {k: list(v) for k, v in SEED_MODES.items()},
+            "seed_convention_15_45": seed_like,
+            "sap_iv": {k: (list(v) if isinstance(v, tuple) else v) for k, v in SAP_IV_MODES.items()}}
+
+
+def by_label(modes: list[dict]) -> dict[str, list[float]]:
+    """Frequencies (ascending) of each label of a list of mode dicts."""
+    out: dict[str, list[float]] = {}
+    for m in sorted(modes, key=lambda m: m["frequency"]):
+        out.setdefault(m["label"], []).append(m["frequency"])
+    return out
+
+
+def seed_comparison(table: dict) -> list[dict]:
+    """Rows of the seed's §2.3.1 table beside ours: for each of the seed's modes (label and order
+    within the label), the seed's frequency at S = 30 in and at S = 15 / 45 in, ours by eq. 2.26 at
+    S = 30, 15 and 45 in and by the seed's convention for its second row, and the SAP IV value of
+    §2.3.2 for the same motion."""
+    pts = table["operating_points"]
+    at = {round(r["leg_position"] / 0.0254): by_label(r["eq_2_26"]) for r in pts}
+    conv = by_label(table["seed_convention_15_45"]) if table.get("seed_convention_15_45") else {}
+    sap: dict[str, list[float]] = {}
+    for lab, f in sorted(zip(SAP_IV_MODES["labels"], SAP_IV_MODES["frequency"]), key=lambda x: x[1]):
+        sap.setdefault(lab, []).append(f)
+    seen: dict[str, int] = {}
+    seed_rows = sorted(zip(SEED_MODES["labels"], SEED_MODES["S=30in"], SEED_MODES["S=15/45in"]),
+                       key=lambda r: (r[0], r[1]))
+    rows = []
+    for lab, f30, f1545 in seed_rows:
+        k = seen.get(lab, 0)
+        seen[lab] = k + 1
+
+        def pick(d, lab=lab, k=k):
+            v = d.get(lab, [])
+            return v[k] if k < len(v) else None
+
+        rows.append({"label": lab, "seed_30": f30, "seed_15_45": f1545, "ours_30": pick(at.get(30, {})),
+                     "ours_15": pick(at.get(15, {})), "ours_45": pick(at.get(45, {})), "ours_seed_convention": pick(conv),
+                     "sap_iv": pick(sap)})
+    return rows

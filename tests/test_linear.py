@@ -160,17 +160,19 @@ def test_simulated_phase_continues_through_resonance(ind):
 
 
 def test_unstable_loop_reports_no_margins_or_bandwidth(tmp_path):
-    """A position-loop gain far above the hydraulic resonance's allowance (400 1/s on the Series 500)
-    makes the closed loop unstable: its own poles say so, and neither margins nor bandwidths are
-    given for it (the open loop's crossovers would still print healthy-looking numbers)."""
+    """A velocity-path gain far above the hydraulic resonance's allowance (2 zeta w0 = 480 1/s on the
+    Series 500's acceleration servo) makes the closed loop unstable: its own poles say so, and neither
+    margins nor bandwidths are given for it (the open loop's crossovers would still print
+    healthy-looking numbers)."""
     from hydroservo.design import load_design
     from hydroservo.linear.linearize import bandwidths, linearize, margins, stability
 
     from conftest import S500_PATH
 
     p = tmp_path / "fast.toml"
-    p.write_text(S500_PATH.read_text(encoding="utf-8").replace('position_loop_gain = "3.14 1/s"',
-                                                               'position_loop_gain = "400 1/s"'), encoding="utf-8")
+    text = S500_PATH.read_text(encoding="utf-8")
+    assert "position_loop_damping = 1.15" in text
+    p.write_text(text.replace("position_loop_damping = 1.15", "position_loop_damping = 40"), encoding="utf-8")
     d = load_design(p)
     lm = linearize(d)
     st = stability(lm)

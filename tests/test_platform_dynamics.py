@@ -147,7 +147,7 @@ def test_vertical_legs_heave_step_equals_one_channel_with_a_sixth_of_the_payload
     ch = model.channels[0].copy()
     ch.set("mass", m_leg)
     ch.set("gravity_axial", pl.gravity)
-    ch.set("control_mode", CL.CTRL_POSITION)
+    ch.set("control_mode", ch.get("closed_loop_mode"))   # the design's loop (the acceleration servo)
     x0 = pl.length_neutral - model.p[D.PP_LMIN]
     amp, t0 = 0.02, 0.05
     ch.set("cmd_type", CL.CMD_STEP)

@@ -276,7 +276,9 @@ def test_valve_flow_matches_the_sizing_calc(report):
     c = _csv(report, "fig-valve-flow")
     i0 = c["load pressure 0 Pa: current fraction of rated [-]"]
     q0 = c["load pressure 0 Pa: cap_port_flow [m**3/s]"]
-    assert np.interp(0.0, i0, q0) == pytest.approx(0.0, abs=1e-12)
+    # the flow changes sign inside the lap band (an underlapped spool bleeds at null: Table 5.1's 0.25 %)
+    lap = max(abs(v) for v in (d.servovalve.lap.p_a, d.servovalve.lap.b_t)) / d.servovalve.spool_stroke
+    assert -lap <= np.interp(0.0, q0, i0) <= lap
     assert q0[0] < 0 < q0[-1]
 
 

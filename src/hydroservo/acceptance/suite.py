@@ -24,6 +24,7 @@ from hydroservo.acceptance.config import AcceptanceConfig
 from hydroservo.errors import InputError
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel
+from hydroservo.simulation import layout as CL
 
 G0 = 9.80665
 
@@ -267,9 +268,14 @@ def threshold(ctx: Context) -> TestResult:
         rows.append({"step": st, "time_to_63": t63 if math.isfinite(t63) else None})
     reached = [row["step"] for row in rows if row["time_to_63"] is not None]
     ch = ctx.model.channels[0]
-    # the step the play (threshold / hysteresis) swallows: e = (w/2) v_gain / K_v at the leg, over n_z
+    # the step the play (threshold / hysteresis) swallows: e = (w/2) v_gain / K_v at the leg, over n_z.
+    # The acceleration servo integrates the error, so every step gets through in the end: the
+    # integrator takes about (w/2) v_gain / (w0^2 e) to cross the play; no static resolution
     hw = 0.5 * max(ch.get("threshold"), ch.get("hysteresis"))
-    resolution = hw * ch.get("valve_velocity_gain") / max(ch.get("kv"), 1e-12)
+    if int(ch.get("closed_loop_mode")) == CL.CTRL_ACCEL:
+        resolution = None
+    else:
+        resolution = hw * ch.get("valve_velocity_gain") / max(ch.get("kv"), 1e-12)
     t_main = rows[0]["time_to_63"]
     lim = cfg.threshold_time_max
     passed = None if lim is None else bool(t_main is not None and t_main <= lim)

@@ -396,6 +396,7 @@ def linearize(
 
 class BodeInput(str, Enum):
     command = "command"
+    trajectory = "trajectory"
     force = "force"
 
 
@@ -409,9 +410,14 @@ class BodeOutput(str, Enum):
 @handles_errors
 def bode(
     design: Annotated[Path, typer.Argument(help="design file (TOML)")],
-    input: Annotated[BodeInput, typer.Option("--input", help="position command or external force")] = BodeInput.command,
+    input: Annotated[BodeInput, typer.Option("--input", help="command: a position command alone; trajectory: position, "
+                                                               "velocity and acceleration demand together as the wash-out "
+                                                               "sends them (output over the same derivative of the command: "
+                                                               "acceleration over acceleration); force: external force")] = BodeInput.command,
     output: Annotated[BodeOutput, typer.Option("--output")] = BodeOutput.position,
     position: Annotated[Optional[str], typer.Option("--position")] = None,
+    velocity_feedforward: Annotated[Optional[float], typer.Option("--velocity-feedforward", help="K3 in place of the design's "
+                                                                  "control.velocity_feedforward (0: the seed's Fig. 6.10 notch)")] = None,
     f_min: Annotated[str, typer.Option("--f-min")] = "0.05 Hz",
     f_max: Annotated[str, typer.Option("--f-max")] = "100 Hz",
     simulated: Annotated[bool, typer.Option("--simulated", help="also stepped sines of the nonlinear channel")] = False,
@@ -428,6 +434,12 @@ def bode(
     from hydroservo.linear.linearize import bandwidths
 
     d = load_design(design)
+    if velocity_feedforward is not None:
+        if not velocity_feedforward >= 0:
+            from hydroservo.errors import InputError
+
+            raise InputError("--velocity-feedforward", velocity_feedforward, "must be a number >= 0 (1 = full feed-forward)")
+        d = d.model_copy(update={"control": d.control.model_copy(update={"velocity_feedforward": velocity_feedforward})})
     x0 = u.parse(position, "m", "--position") if position else None
     f0, f1 = u.parse(f_min, "Hz", "--f-min"), u.parse(f_max, "Hz", "--f-max")
     if not 0 < f0 < f1:
@@ -442,11 +454,16 @@ def bode(
            "real": h.real.tolist(), "imag": h.imag.tolist()}  # the Nyquist locus
     if input.value == "command" and output.value == "position":
         res |= bandwidths(lm)
+    if input.value == "trajectory":
+        mag = 20 * np.log10(np.abs(h))
+        band = f <= 10.0
+        res["flatness_db_to_10hz"] = [float(mag[band].min()), float(mag[band].max())] if band.any() else None
     if simulated:
-        if input.value != "command":
+        if input.value != "trajectory":
             from hydroservo.errors import InputError
 
-            raise InputError("--simulated", "force", "simulated sweeps drive the position command (--input command)")
+            raise InputError("--simulated", input.value, "simulated sweeps drive the channel with a sine trajectory "
+                             "(position, velocity and acceleration demand together): give --input trajectory")
         from rich.progress import Progress
 
         from hydroservo.linear.describing import simulated_response
@@ -457,7 +474,7 @@ def bode(
         with Progress(console=err, transient=True) as prog:
             task = prog.add_task("stepped sines", total=len(fs) * len(amps))
             for amp in amps:
-                sim = simulated_response(d, fs, amp, x0, output.value, progress=lambda: prog.advance(task))
+                sim = simulated_response(d, fs, amp, x0, output.value, progress=lambda: prog.advance(task), matched=True)
                 sweeps.append({"amplitude": amp, "frequency": sim["frequency"].tolist(),
                                "gain_db": (20 * np.log10(sim["gain"])).tolist(), "phase_deg": sim["phase_deg"].tolist(),
                                "distortion": sim["distortion"].tolist()})
@@ -479,6 +496,10 @@ def bode(
     for k in ("bandwidth_3db", "bandwidth_90deg"):
         if res.get(k) is not None:
             out.print(f"{k}: {res[k]:.4g} Hz")
+    if res.get("flatness_db_to_10hz"):
+        lo, hi = res["flatness_db_to_10hz"]
+        out.print(f"{output.value} over {output.value} command from {f0:.3g} to 10 Hz: {lo:+.2f} to {hi:+.2f} dB "
+                  "(seed 000 Figs. 6.11, 7.4-7.9: flat)")
     if plot is not None:
         out.print(f"figure: {plot}")
 
@@ -1344,7 +1365,9 @@ def _headline(r) -> str:
         return f"worst noise ratio {m['worst_noise_ratio']:.3f}"
     if r.name == "threshold":
         return "63 % of " + ", ".join(f"{1e3 * row['step']:.2f} mm in " + (f"{1e3 * row['time_to_63']:.0f} ms" if row["time_to_63"] is not None
-                                      else "never") for row in m["steps"]) + f" (resolution about {1e3 * m['leg_resolution_estimate']:.2f} mm)"
+                                      else "never") for row in m["steps"]) + (
+            f" (resolution about {1e3 * m['leg_resolution_estimate']:.2f} mm)" if m["leg_resolution_estimate"] is not None
+            else " (integral action: no static resolution)")
     if r.name == "hysteresis":
         return f"loop width {1e3 * m['loop_width']:.2f} mm (phase lag alone {1e3 * m['phase_lag_width']:.2f} mm)"
     if r.name == "leg-balance":

@@ -377,6 +377,14 @@ class Load(Section):
 class Control(Section):
     """Drive circuit of one jack (seed 000 §6.7)."""
 
+    loop: Literal["position", "acceleration"] = Field(
+        "position", description="position: velocity demand K_v (x_c - x) + K3 v_c (a first-order position loop); "
+                                "acceleration: the acceleration servo of seed 000 §6.7 (Fig. 6.9, eqs. 6.33-6.34), the "
+                                "velocity demand integrated from a_c + w0^2 (x_c - x) + 2 zeta w0 (K3 v_c - v)")
+    position_loop_frequency: Frequency | None = Field(None, description="acceleration servo: natural frequency w0 of its "
+                                                                        "second-order position loop (the seed's sqrt(10 K2))")
+    position_loop_damping: RatioNN | None = Field(None, description="acceleration servo: damping ratio of its position "
+                                                                    "loop (the seed's 10 K1 / (2 w0))")
     position_loop_gain: q("1/s") | None = Field(None, description="position loop gain K_v (velocity per unit error)")
     spool_per_error: q("1/m") | None = Field(None, description="alternative to position_loop_gain: spool opening (fraction of full stroke) per metre of position error")
     velocity_feedforward: RatioNN = Field(0.0, description="velocity feed-forward correction K3 (seed 000 §6.7)")
@@ -384,6 +392,10 @@ class Control(Section):
     lead_zero_frequency: Frequency | None = None
     lead_pole_frequency: Frequency | None = None
     force_feedback_gain: q("m/s/N", nonnegative=True) = Field(0.0, description="force feedback (velocity per newton)")
+    pressure_feedback_gain: q("m/s/N", nonnegative=True) = Field(
+        0.0, description="the force feedback's minus-sign path (seed 000 §6.7 b: compensation of the oil compressibility): "
+                         "velocity demand reduced by this gain times the load force from the port pressures, which damps "
+                         "the hydraulic resonance as a valve's pressure gain does (§2.3.5)")
     command_filter_cutoff: Frequency | None = Field(None, description="cut-off of the 5th-order elliptic command filter")
     current_limit: Ratio = Field(1.0, description="current amplifier limit as a fraction of rated current")
 
@@ -391,6 +403,17 @@ class Control(Section):
     def _one_gain(self):
         if self.position_loop_gain is not None and self.spool_per_error is not None:
             raise CrossFieldError([("spool_per_error", self.spool_per_error, "cannot be given together with control.position_loop_gain; give one")])
+        if self.loop == "acceleration":
+            missing = [(f, None, "is required with control.loop = 'acceleration' (seed 000 §6.7: w0 and zeta of the "
+                        "position loop)") for f in ("position_loop_frequency", "position_loop_damping")
+                       if getattr(self, f) is None]
+            if missing:
+                raise CrossFieldError(missing)
+        else:
+            given = [(f, getattr(self, f), "applies only with control.loop = 'acceleration'")
+                     for f in ("position_loop_frequency", "position_loop_damping") if getattr(self, f) is not None]
+            if given:
+                raise CrossFieldError(given)
         return self
 
 

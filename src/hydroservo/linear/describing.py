@@ -32,8 +32,11 @@ def fundamental(t: np.ndarray, u: np.ndarray, f: float, n_periods: int) -> tuple
 
 def simulated_response(design: Design, frequencies, amplitude: float | None = None, position: float | None = None,
                        output: str = "position", periods: int = 3, settle: int = 2, rtol: float = 1e-6,
-                       progress=None) -> dict:
-    """Gain (output / command amplitude) and phase in degrees at each frequency."""
+                       progress=None, matched: bool = False) -> dict:
+    """Gain (output / command amplitude) and phase in degrees at each frequency.  The sine command
+    carries its velocity and acceleration demand (the drive circuit's inputs); ``matched``: the
+    output over the same derivative of the command (acceleration over commanded acceleration), the
+    simulated counterpart of the linearised ``trajectory`` input."""
     sc = SCENARIOS["sine"]
     gains, phases, thd = [], [], []
     for f in frequencies:
@@ -50,7 +53,8 @@ def simulated_response(design: Design, frequencies, amplitude: float | None = No
         t = r.column("t")
         y = {"position": r.column("x"), "velocity": r.column("v"), "acceleration": r.column("acceleration")}[output]
         cy, dist = fundamental(t, y, f, periods)
-        cc, _ = fundamental(t, r.column("command"), f, periods)
+        ref = {"position": "command", "velocity": "command_velocity", "acceleration": "command_acceleration"}[output]
+        cc, _ = fundamental(t, r.column(ref if matched else "command"), f, periods)
         h = cy / cc
         gains.append(abs(h))
         phases.append(math.degrees(np.angle(h)))

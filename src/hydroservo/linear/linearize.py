@@ -23,7 +23,11 @@ from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
 from hydroservo.simulation.run import equilibrium
 
-INPUTS = ("command", "force")
+INPUTS = ("command", "force", "velocity_command", "acceleration_command")
+#: the input the drive circuit takes from the wash-out: the position, velocity and acceleration demand of
+#: one trajectory together (B0 + s B1 + s^2 B2 per unit position); its response is the output over the
+#: same derivative of the command (acceleration over acceleration command = position over position)
+TRAJECTORY = "trajectory"
 OUTPUTS = ("position", "velocity", "acceleration", "cap_pressure", "rod_pressure")
 
 
@@ -70,11 +74,25 @@ class LinearModel:
         return sorted(out, key=lambda m: m["frequency"])
 
     def frequency_response(self, f: np.ndarray, input: str = "command", output: str = "position") -> np.ndarray:
-        """Complex response H(j 2 pi f) from the state-space matrices (no python-control needed)."""
-        i, o = self.inputs.index(input), self.outputs.index(output)
+        """Complex response H(j 2 pi f) from the state-space matrices (no python-control needed).
+
+        ``input = "trajectory"``: the position, velocity and acceleration demand of one trajectory
+        together, as the wash-out sends them (seed 000 §6.7, Fig. 6.9): x = (sI - A)^-1 (B0 + s B1 +
+        s^2 B2) x_c, and the response of a kinematic output is over the same derivative of the
+        command (acceleration output over acceleration command, eqs. 6.33-6.34); of a pressure, per
+        unit position command."""
         n = self.A.shape[0]
+        f = np.atleast_1d(f)
         h = np.empty(len(f), dtype=complex)
-        for k, fk in enumerate(np.atleast_1d(f)):
+        if input == TRAJECTORY:
+            b0, b1, b2 = (self.B[:, self.inputs.index(k)] for k in ("command", "velocity_command", "acceleration_command"))
+            o = self.outputs.index("position" if output in ("position", "velocity", "acceleration") else output)
+            for k, fk in enumerate(f):
+                s = 2j * math.pi * fk
+                h[k] = self.C[o] @ np.linalg.solve(s * np.eye(n) - self.A, b0 + s * b1 + s * s * b2)
+            return h
+        i, o = self.inputs.index(input), self.outputs.index(output)
+        for k, fk in enumerate(f):
             s = 2j * math.pi * fk
             h[k] = self.C[o] @ np.linalg.solve(s * np.eye(n) - self.A, self.B[:, i]) + self.D[o, i]
         return h
@@ -132,8 +150,11 @@ def linearize(design: Design, position: float | None = None, valve: str = "open"
         ch.set("cmd_type", L.CMD_CONST)
         ch.set("cmd_offset", y0[L.Y_LEAD])
     else:
-        ch.set("cmd_type", L.CMD_CONST)
+        # the drive circuit's command: position, velocity and acceleration demand (held at x0, at rest)
+        ch.set("cmd_type", L.CMD_EXTERNAL)
         ch.set("cmd_offset", x0)
+        ch.set("cmd_ext_vel", 0.0)
+        ch.set("cmd_ext_acc", 0.0)
     active = list(ch.active_states(False))
     if valve == "closed":
         active = [i for i in active if i not in (L.Y_XV, L.Y_VV)]
@@ -142,9 +163,13 @@ def linearize(design: Design, position: float | None = None, valve: str = "open"
     M.jacobian(0.0, y0, ch.p, Jf)
     A = Jf[np.ix_(active, active)]
 
+    keys = {"command": "cmd_offset", "force": "force_const", "velocity_command": "cmd_ext_vel",
+            "acceleration_command": "cmd_ext_acc"}
+    commanded = loop == "closed" and valve == "open"
+
     def f_of(inp: str, delta: float) -> np.ndarray:
         c = ch.copy()
-        key = "cmd_offset" if inp == "command" else "force_const"
+        key = keys[inp]
         c.set(key, c.get(key) + delta)
         d = np.empty(L.N_STATES)
         M.evaluate(0.0, y0, c.p, d, d, False)
@@ -152,10 +177,15 @@ def linearize(design: Design, position: float | None = None, valve: str = "open"
 
     cols = []
     for inp in INPUTS:
+        if inp in ("velocity_command", "acceleration_command") and not commanded:
+            cols.append(np.zeros(len(active)))   # open loop or blocked valve: the current is the input
+            continue
         if inp == "command":
-            h = 1e-6 * (stroke if loop == "closed" and valve == "open" else 1.0)
-        else:
+            h = 1e-6 * (stroke if commanded else 1.0)
+        elif inp == "force":
             h = 1e-6 * max(abs(ch.static_force), ch.get("mass") * 9.81, 1.0)
+        else:
+            h = 1e-6 * stroke
         cols.append((f_of(inp, h) - f_of(inp, -h)) / (2 * h))
     B = np.column_stack(cols)
     if valve == "closed":
@@ -165,7 +195,7 @@ def linearize(design: Design, position: float | None = None, valve: str = "open"
           "cap_pressure": float(y0[L.Y_P1L]), "rod_pressure": float(y0[L.Y_P2L]),
           "spool": float(y0[L.Y_XV]), "load_mass": ch.get("mass"), "static_force": ch.static_force} | ignored
     inputs = ["position_command" if (loop == "closed" and valve == "open") else "current", "force"]
-    return LinearModel(A, B, C, D, names, ["command", "force"], list(OUTPUTS), op | {"command_input": inputs[0]})
+    return LinearModel(A, B, C, D, names, list(INPUTS), list(OUTPUTS), op | {"command_input": inputs[0]})
 
 
 def step_metrics(model: LinearModel, input: str = "command", output: str = "position") -> dict:
@@ -233,10 +263,18 @@ def loop_transfer(design: Design, position: float | None = None, channel: Channe
     a1, a2 = ch.get("area_cap"), ch.get("area_rod")
     st = plant.states
     c_fb = np.zeros(len(st))
-    c_fb[st.index("x")] = kv / vg  # u = (kv (x_cmd - x) - ...) / vg: the loop feeds back -x
     c_fb[st.index("p1l")] = -kf * a1 / vg
     c_fb[st.index("p2l")] = kf * a2 / vg
-    sys_l = control.ss(plant.A, plant.B[:, [0]], c_fb[None, :], np.zeros((1, 1)))
+    if int(ch.get("closed_loop_mode")) == L.CTRL_ACCEL:
+        # acceleration servo: u = vdem / vg, vdem = (w0^2 (x_c - x) - 2 zeta w0 v) / s, v = s x
+        c_x = np.zeros(len(st))
+        c_x[st.index("x")] = 1.0
+        sys_l = (control.ss(plant.A, plant.B[:, [0]], c_x[None, :], np.zeros((1, 1)))
+                 * control.tf([ch.get("k1d"), ch.get("w0sq")], [vg, 0.0])
+                 + control.ss(plant.A, plant.B[:, [0]], c_fb[None, :], np.zeros((1, 1))))
+    else:
+        c_fb[st.index("x")] = kv / vg  # u = (kv (x_cmd - x) - ...) / vg: the loop feeds back -x
+        sys_l = control.ss(plant.A, plant.B[:, [0]], c_fb[None, :], np.zeros((1, 1)))
     tz, tp = ch.get("lead_tz"), ch.get("lead_tp")
     if tp > 0:
         sys_l = sys_l * control.tf([tz, 1.0], [tp, 1.0])

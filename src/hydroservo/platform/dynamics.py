@@ -156,7 +156,7 @@ class PlatformModel:
             if platform.bulk_modulus is not None:
                 ch.set("bulk_modulus", platform.bulk_modulus)   # legs.bulk_modulus: the platform's effective value
             ch.set("cmd_type", CL.CMD_EXTERNAL)
-            ch.set("control_mode", CL.CTRL_POSITION)
+            ch.set("control_mode", ch.get("closed_loop_mode"))
             ch.set("bookkeeping", 0)
         # one power unit for the six legs (seed 000 §1, §2.1): a pump-and-accumulator supply is one
         # node in the head of the state; each leg's block carries a sixth of its pump flow, gas and
@@ -403,14 +403,15 @@ class PlatformModel:
 
 def _hyd_scale(ch: Channel, hyd, ps):
     s = {CL.Y_P1: ps, CL.Y_P2: ps, CL.Y_P1L: ps, CL.Y_P2L: ps, CL.Y_XV: 1.0, CL.Y_VV: ch.get("valve_wn"),
-         CL.Y_Z: 1e-5, CL.Y_LEAD: 1.0, CL.Y_HYST: 1.0, CL.Y_PS: ps}
+         CL.Y_Z: 1e-5, CL.Y_LEAD: 1.0, CL.Y_HYST: 1.0, CL.Y_PS: ps, CL.Y_VDEM: 0.01 * ch.get("valve_velocity_gain")}
     return np.array([s[int(k)] for k in hyd])
 
 
 def _hyd_rate_scale(ch: Channel, hyd, ps):
     wn = ch.get("valve_wn")
     s = {CL.Y_P1: ps * 1e3, CL.Y_P2: ps * 1e3, CL.Y_P1L: ps * 1e3, CL.Y_P2L: ps * 1e3, CL.Y_XV: wn,
-         CL.Y_VV: wn * wn, CL.Y_Z: 1.0, CL.Y_LEAD: 1e3, CL.Y_HYST: 1e3, CL.Y_PS: ps * 1e3}
+         CL.Y_VV: wn * wn, CL.Y_Z: 1.0, CL.Y_LEAD: 1e3, CL.Y_HYST: 1e3, CL.Y_PS: ps * 1e3,
+         CL.Y_VDEM: 1e-3 * ch.get("valve_velocity_gain") * ch.get("w0sq")}
     return np.array([s[int(k)] for k in hyd])
 
 

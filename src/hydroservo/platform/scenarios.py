@@ -194,6 +194,15 @@ def _sine_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
     return _harmonic(r, st.info["axis"], st.info["frequency"], st.info["settle"])
 
 
+def _command_frequency_check(model, f: float, field: str) -> None:
+    """A command frequency far above the jacks' dynamics asks the solver to resolve a command the
+    platform cannot follow: refused beyond ten times the servovalve's natural frequency."""
+    f_max = 10.0 * model.channels[0].get("valve_wn") / (2 * math.pi)
+    if f > f_max:
+        raise InputError(field, f, f"must not exceed {f_max:.4g} Hz, ten times the servovalve's natural frequency: "
+                                   "the jacks pass nothing there")
+
+
 @platform_scenario("sine", "sine of one axis of the pose command about neutral (faded in over one period)", [
     T("axis", default="z"),
     T("amplitude", default=None, doc="a length for x/y/z, an angle for roll/pitch/yaw (default 2 in or 2 deg)"),
@@ -206,6 +215,7 @@ def _sine(model, a, opts):
     amp = axis_amplitude(ax, text, "sine.amplitude")
     if not a["frequency"] > 0:
         raise InputError("sine.frequency", a["frequency"], "must be positive")
+    _command_frequency_check(model, a["frequency"], "sine.frequency")
     d = np.zeros(6)
     d[ax] = amp
     check_reach(model, [d, -d], text, "sine.amplitude")
@@ -232,6 +242,8 @@ def _heave_sine(model, a, opts):
     Q("rate", "Hz", default=1000.0, gt=0.0),
 ], duration=lambda a: 10.0, metrics=_none_metrics)
 def _chirp(model, a, opts):
+    _command_frequency_check(model, a["f1"], "chirp.f1")
+    _command_frequency_check(model, a["f0"], "chirp.f0")
     ax = axis_index(a["axis"])
     text = amplitude_text(ax, a["amplitude"], "1 in", "1 deg")
     d = np.zeros(6)

@@ -225,13 +225,18 @@ class Channel:
 
         # servovalve
         m = sv.port_area_ratio
-        put("k_land", land_coefficient_from_rating(sv.rated_flow, sv.rated_pressure_drop, 1.0, sv.rated_flow_convention, m))
         put("port_ratio", m)
         laps = (sv.lap.p_a, sv.lap.a_t, sv.lap.p_b, sv.lap.b_t)
         if any(laps) and sv.spool_stroke is None:
             raise InputError("servovalve.spool_stroke", None, "is needed to express the lap of each land as a fraction of the spool travel")
         for name, lap in zip(("lap_pa", "lap_at", "lap_pb", "lap_bt"), laps):
             put(name, lap / sv.spool_stroke if sv.spool_stroke else 0.0)
+        # the rating is measured on the real valve at rated current, its lap included: the metering
+        # edges (P->A, B->T) are then open 1 - lap of the stroke, and the land coefficient is that of
+        # the rated flow through that opening
+        full_open = 1.0 - 0.5 * (p[L.P_LAP_PA] + p[L.P_LAP_BT])
+        put("k_land", land_coefficient_from_rating(sv.rated_flow, sv.rated_pressure_drop, 1.0, sv.rated_flow_convention, m)
+            / full_open)
         put("leak_coef", null_leakage_conductance(design))
         put("dp_transition", sv.transition_pressure or _d("transition_fraction") * ps)
         # the open port passage is a short, wide duct: laminar only at a much smaller drop
@@ -318,7 +323,7 @@ class Channel:
         put("kv", kv)
         put("k3", ctl.velocity_feedforward)
         put("kacc", ctl.acceleration_feedforward)
-        put("kforce", ctl.force_feedback_gain)
+        put("kforce", ctl.force_feedback_gain - ctl.pressure_feedback_gain)   # the two paths of §6.7 b, one gain
         put("force_ref", mass * g_axial - ld.external_force)
         if ctl.lead_zero_frequency and ctl.lead_pole_frequency:
             put("lead_tz", 1.0 / (2.0 * math.pi * ctl.lead_zero_frequency))
@@ -327,7 +332,17 @@ class Channel:
             rng, r_closed = _deceleration_valve(cu, end, p, mass * g_axial - ld.external_force, notes)
             put(f"decel_range_{end}", rng)
             put(f"decel_r_{end}", r_closed)
-        put("control_mode", L.CTRL_POSITION)
+        if ctl.loop == "acceleration":
+            # seed 000 §6.7 acceleration servo: w0^2 = 10 K2, 2 zeta w0 = 10 K1 (eq. 6.34); the current
+            # limit's back-calculation at the rate of the velocity path keeps the integrator from winding up
+            w0 = 2.0 * math.pi * ctl.position_loop_frequency
+            put("w0sq", w0 * w0)
+            put("k1d", 2.0 * ctl.position_loop_damping * w0)
+            put("aw_rate", max(2.0 * ctl.position_loop_damping * w0, w0))
+            put("closed_loop_mode", L.CTRL_ACCEL)
+        else:
+            put("closed_loop_mode", L.CTRL_POSITION)
+        put("control_mode", p[L.P_CLOSED_LOOP_MODE])
         put("cmd_type", L.CMD_CONST)
         put("cmd_offset", c.stroke / 2)
         # power-failure circuit (seed 000 §1.3): inactive until a scenario sets pf_time
@@ -355,6 +370,8 @@ class Channel:
             idx.append(L.Y_HYST)
         if self.get("supply_mode") > 0.5:
             idx.append(L.Y_PS)
+        if int(self.get("closed_loop_mode")) == L.CTRL_ACCEL:
+            idx.append(L.Y_VDEM)
         if bookkeeping:
             idx += [L.Y_M_IN, L.Y_M_OUT]
         return np.array(sorted(idx), dtype=int)

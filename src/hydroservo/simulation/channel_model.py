@@ -211,17 +211,35 @@ def command(t, p):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def demand(cmd0, cmd1, cmd2, x, p1l, p2l, p):
-    """The controller's valve demand (seed 000 §6.7) as a fraction of rated current: position
-    loop with velocity (K3) and acceleration feed-forward and the force feedback computed from
-    the port pressure transducers (§1.3), scaled by the valve's no-load velocity gain; in
-    open loop the command itself."""
-    if int(p[L.P_CONTROL_MODE]) == L.CTRL_POSITION:
+def demand(cmd0, cmd1, cmd2, x, vdem, p1l, p2l, p):
+    """The controller's valve demand (seed 000 §6.7) as a fraction of rated current, scaled by
+    the valve's no-load velocity gain.  Position loop: K_v (x_c - x) with velocity (K3) and
+    acceleration feed-forward; acceleration servo: the integrated velocity demand ``vdem``
+    (:func:`velocity_demand_rate`) with the acceleration feed-forward; both with the force
+    feedback computed from the port pressure transducers (§1.3).  Open loop: the command."""
+    mode = int(p[L.P_CONTROL_MODE])
+    if mode == L.CTRL_POSITION or mode == L.CTRL_ACCEL:
         f_hyd_meas = p1l * p[L.P_AREA_CAP] - p2l * p[L.P_AREA_ROD]
-        vel = (p[L.P_KV] * (cmd0 - x) + p[L.P_K3] * cmd1 + p[L.P_KACC] * cmd2
-               + p[L.P_KFORCE] * (f_hyd_meas - p[L.P_FORCE_REF]))
+        if mode == L.CTRL_POSITION:
+            base = p[L.P_KV] * (cmd0 - x) + p[L.P_K3] * cmd1
+        else:
+            base = vdem
+        vel = base + p[L.P_KACC] * cmd2 + p[L.P_KFORCE] * (f_hyd_meas - p[L.P_FORCE_REF])
         return vel / p[L.P_VALVE_VELOCITY_GAIN]
     return cmd0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def velocity_demand_rate(cmd0, cmd1, cmd2, x, v, u, p):
+    """Rate of the acceleration servo's velocity demand (seed 000 §6.7, Fig. 6.9; eqs. 6.33-6.34
+    re-derived in docs/simulation.md): the acceleration command, the position error through
+    w0^2 (the seed's 10 K2) and the velocity path through 2 zeta w0 (10 K1) on K3 v_c - v, with
+    K3 = 1 the seed's "K3 set to the same value as K1" that makes the acceleration response flat.
+    A demand beyond the current limit is fed back at aw_rate (back-calculation anti-windup)."""
+    imax = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
+    us = min(max(u, -imax), imax)
+    return (cmd2 + p[L.P_W0SQ] * (cmd0 - x) + p[L.P_K1D] * (p[L.P_K3] * cmd1 - v)
+            + p[L.P_AW_RATE] * (us - u) * p[L.P_VALVE_VELOCITY_GAIN])
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -313,7 +331,11 @@ def evaluate(t, y, p, dydt, aux, want_aux):
 
     # --- command and controller (seed 000 §6.7) --------------------------------
     cmd0, cmd1, cmd2, _ = command(t, p)
-    u = demand(cmd0, cmd1, cmd2, x, p1l, p2l, p)
+    u = demand(cmd0, cmd1, cmd2, x, y[L.Y_VDEM], p1l, p2l, p)
+    if int(p[L.P_CONTROL_MODE]) == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:
+        dvdem = velocity_demand_rate(cmd0, cmd1, cmd2, x, v, u, p)
+    else:
+        dvdem = 0.0
     tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
     lead = y[L.Y_LEAD]
     if tp > 0.0:
@@ -470,6 +492,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     dydt[L.Y_VV] = dvv
     dydt[L.Y_Z] = dz
     dydt[L.Y_LEAD] = dlead
+    dydt[L.Y_VDEM] = dvdem
     dydt[L.Y_HYST] = dhyst
     dydt[L.Y_PS] = dps
     dydt[L.Y_M_IN] = m_in
@@ -670,9 +693,9 @@ def jacobian(t, y, p, J):
 def _jacobian_at_pressures(t, y, p, J):
     """df/dy of :func:`evaluate` with respect to the node pressures (equal to the pressure
     states above the cavitation floor)."""
-    X, V, P1, P2, P1L, P2L, XV, VV, Z, LEAD, HYST, PS, MIN, MOUT = (
+    X, V, P1, P2, P1L, P2L, XV, VV, Z, LEAD, HYST, PS, MIN, MOUT, VDEM = (
         L.Y_X, L.Y_V, L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L, L.Y_XV, L.Y_VV, L.Y_Z, L.Y_LEAD, L.Y_HYST, L.Y_PS,
-        L.Y_M_IN, L.Y_M_OUT)
+        L.Y_M_IN, L.Y_M_OUT, L.Y_VDEM)
     x, v = y[X], y[V]
     p1, p2 = node_pressure(y[P1], p), node_pressure(y[P2], p)
     p1l, p2l = node_pressure(y[P1L], p), node_pressure(y[P2L], p)
@@ -686,19 +709,32 @@ def _jacobian_at_pressures(t, y, p, J):
     a1, a2 = p[L.P_AREA_CAP], p[L.P_AREA_ROD]
     a1c, a2c = p[L.P_AREA_CAP_CUSHION], p[L.P_AREA_ROD_CUSHION]
 
-    # controller: u(x, p1l, p2l), lead, current limit
-    du_x = du_p1l = du_p2l = 0.0
+    # controller: u(x, vdem, p1l, p2l), the acceleration servo's integrator, lead, current limit
+    du_x = du_p1l = du_p2l = du_vdem = 0.0
     cmd0, cmd1, cmd2, _ = command(t, p)
-    u = demand(cmd0, cmd1, cmd2, x, p1l, p2l, p)
-    if int(p[L.P_CONTROL_MODE]) == L.CTRL_POSITION:
+    u = demand(cmd0, cmd1, cmd2, x, y[VDEM], p1l, p2l, p)
+    mode = int(p[L.P_CONTROL_MODE])
+    if mode == L.CTRL_POSITION or mode == L.CTRL_ACCEL:
         vg = p[L.P_VALVE_VELOCITY_GAIN]
-        du_x = -p[L.P_KV] / vg
+        if mode == L.CTRL_POSITION:
+            du_x = -p[L.P_KV] / vg
+        else:
+            du_vdem = 1.0 / vg
         du_p1l = p[L.P_KFORCE] * a1 / vg
         du_p2l = -p[L.P_KFORCE] * a2 / vg
+        if mode == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:
+            imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
+            aw = p[L.P_AW_RATE] * vg * ((1.0 if -imax_u < u < imax_u else 0.0) - 1.0)
+            J[VDEM, X] = -p[L.P_W0SQ]
+            J[VDEM, V] = -p[L.P_K1D]
+            J[VDEM, VDEM] = aw * du_vdem
+            J[VDEM, P1L] = aw * du_p1l
+            J[VDEM, P2L] = aw * du_p2l
     tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
     lead = y[LEAD]
     if tp > 0.0:
         J[LEAD, X] = du_x / tp
+        J[LEAD, VDEM] = du_vdem / tp
         J[LEAD, P1L] = du_p1l / tp
         J[LEAD, P2L] = du_p2l / tp
         J[LEAD, LEAD] = -1.0 / tp
@@ -714,8 +750,9 @@ def _jacobian_at_pressures(t, y, p, J):
     if failed:
         i_frac = p[L.P_PF_BIAS]
         di = 0.0
-    # partials of i_frac with respect to states: via u (x, p1l, p2l) and lead
+    # partials of i_frac with respect to states: via u (x, vdem, p1l, p2l) and lead
     di_x, di_p1l, di_p2l, di_lead = di * duo_u * du_x, di * duo_u * du_p1l, di * duo_u * du_p2l, di * duo_lead
+    di_vdem = di * duo_u * du_vdem
 
     hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
     hyst = y[HYST]
@@ -727,11 +764,12 @@ def _jacobian_at_pressures(t, y, p, J):
         J[HYST, P1L] = rate * dz_e * di_p1l
         J[HYST, P2L] = rate * dz_e * di_p2l
         J[HYST, LEAD] = rate * dz_e * di_lead
+        J[HYST, VDEM] = rate * dz_e * di_vdem
         J[HYST, HYST] = -rate * dz_e
-        dd_x = dd_p1l = dd_p2l = dd_lead = 0.0
+        dd_x = dd_p1l = dd_p2l = dd_lead = dd_vdem = 0.0
         dd_hyst = 1.0
     else:
-        dd_x, dd_p1l, dd_p2l, dd_lead, dd_hyst = di_x, di_p1l, di_p2l, di_lead, 0.0
+        dd_x, dd_p1l, dd_p2l, dd_lead, dd_hyst, dd_vdem = di_x, di_p1l, di_p2l, di_lead, 0.0, di_vdem
     dzone = 0.0 if failed else 1.0
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
     J[XV, VV] = 1.0
@@ -743,6 +781,7 @@ def _jacobian_at_pressures(t, y, p, J):
     J[VV, P2L] = w2 * dd_p2l
     J[VV, LEAD] = w2 * dd_lead
     J[VV, HYST] = w2 * dd_hyst
+    J[VV, VDEM] = w2 * dd_vdem
 
     # valve edges
     xs = min(max(xv, -1.0), 1.0)
@@ -1011,9 +1050,17 @@ def dfdt_full(t, y, p, ft):
         ft[k] = 0.0
     c0, c1, c2, c3 = command(t, p)
     x, p1l, p2l = y[L.Y_X], node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
-    u = demand(c0, c1, c2, x, p1l, p2l, p)
-    if int(p[L.P_CONTROL_MODE]) == L.CTRL_POSITION:
+    u = demand(c0, c1, c2, x, y[L.Y_VDEM], p1l, p2l, p)
+    mode = int(p[L.P_CONTROL_MODE])
+    if mode == L.CTRL_POSITION:
         du = (p[L.P_KV] * c1 + p[L.P_K3] * c2 + p[L.P_KACC] * c3) / p[L.P_VALVE_VELOCITY_GAIN]
+    elif mode == L.CTRL_ACCEL:
+        du = p[L.P_KACC] * c3 / p[L.P_VALVE_VELOCITY_GAIN]
+        if t < p[L.P_PF_TIME]:
+            imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
+            sat = 1.0 if -imax_u < u < imax_u else 0.0
+            ft[L.Y_VDEM] = (c3 + p[L.P_W0SQ] * c1 + p[L.P_K1D] * p[L.P_K3] * c2
+                            + p[L.P_AW_RATE] * p[L.P_VALVE_VELOCITY_GAIN] * (sat - 1.0) * du)
     else:
         du = c1
     mass = p[L.P_MASS]

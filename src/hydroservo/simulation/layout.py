@@ -29,6 +29,7 @@ STATE_NAMES = (
     "ps",       # supply pressure at the valve, Pa
     "m_in",     # oil mass that entered the actuator's nodes, kg (bookkeeping)
     "m_out",    # oil mass that left them, kg (bookkeeping)
+    "vdem",     # velocity demand integrated by the acceleration servo (seed 000 §6.7), m/s
 )
 N_STATES = len(STATE_NAMES)
 for _i, _n in enumerate(STATE_NAMES):
@@ -47,6 +48,7 @@ Y_HYST: int
 Y_PS: int
 Y_M_IN: int
 Y_M_OUT: int
+Y_VDEM: int
 
 #: Largest number of orifice-profile segments per cushion.
 MAX_SEGMENTS = 40
@@ -106,8 +108,12 @@ _PARAMS = (
     ("pump_flow", 1), ("pump_comp_pressure", 1), ("pump_band", 1),
     ("acc_gas_volume", 1), ("acc_precharge", 1), ("acc_polytropic", 1), ("supply_line_volume", 1),
     # controller
-    ("control_mode", 1),            # 0 open-loop current, 1 position loop
+    ("control_mode", 1),            # 0 open-loop current, 1 position loop, 2 acceleration servo
+    ("closed_loop_mode", 1),        # the design's closed loop (1 or 2), for scenarios that close it
     ("kv", 1), ("k3", 1), ("kacc", 1), ("kforce", 1), ("force_ref", 1),
+    # acceleration servo (seed 000 §6.7, eqs. 6.33-6.34): d(vdem)/dt = a_c + w0^2 (x_c - x)
+    # + 2 zeta w0 (k3 v_c - v), with back-calculation of the current limit at aw_rate
+    ("w0sq", 1), ("k1d", 1), ("aw_rate", 1),
     ("valve_velocity_gain", 1),     # no-load velocity per unit spool opening (for the loop scaling)
     ("lead_tz", 1), ("lead_tp", 1),
     # command
@@ -139,7 +145,7 @@ N_PARAMS = _off
 #: command types
 CMD_CONST, CMD_STEP, CMD_RAMP, CMD_SINE, CMD_CHIRP, CMD_TABLE, CMD_EXTERNAL = range(7)
 #: controller modes
-CTRL_OPEN_LOOP, CTRL_POSITION = 0, 1
+CTRL_OPEN_LOOP, CTRL_POSITION, CTRL_ACCEL = 0, 1, 2
 #: friction models
 FRICTION_STRIBECK, FRICTION_LUGRE = 0, 1
 

@@ -14,7 +14,7 @@ def plot_result(r, path: str) -> str:
     fig, axes = plt.subplots(5, 1, figsize=(9, 11), sharex=True)
     ax = axes[0]
     ax.plot(t, r.column("x") * 1e3, label="piston")
-    if r.channel is not None and int(r.channel.get("control_mode")) == 1:
+    if r.channel is not None and int(r.channel.get("control_mode")) != 0:
         ax.plot(t, r.column("command") * 1e3, "--", label="command")
     ax.set_ylabel("position [mm]")
     ax.legend(loc="best")

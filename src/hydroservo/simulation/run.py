@@ -24,7 +24,7 @@ from hydroservo.simulation.solver_types import continue_at_event
 #: SI unit of each state, for tables and plots.
 STATE_UNITS = {
     "x": "m", "v": "m/s", "p1": "Pa", "p2": "Pa", "p1l": "Pa", "p2l": "Pa", "xv": "", "vv": "1/s",
-    "z": "m", "lead": "", "hyst": "", "ps": "Pa", "m_in": "kg", "m_out": "kg",
+    "z": "m", "lead": "", "hyst": "", "ps": "Pa", "m_in": "kg", "m_out": "kg", "vdem": "m/s",
 }
 AUX_UNITS = {
     "acceleration": "m/s**2", "command": "", "command_velocity": "", "command_acceleration": "", "current": "A",
@@ -139,6 +139,7 @@ def tolerances(ch: Channel, rtol: float) -> np.ndarray:
     scale = {
         "x": stroke, "v": v_scale, "p1": ps, "p2": ps, "p1l": ps, "p2l": ps, "xv": 1.0,
         "vv": ch.get("valve_wn"), "z": 1e-5, "lead": 1.0, "hyst": 1.0, "ps": ps, "m_in": oil, "m_out": oil,
+        "vdem": v_scale,
     }
     return np.array([rtol * scale[n] for n in L.STATE_NAMES])
 
@@ -230,15 +231,23 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
     work.set("hysteresis", 0.0)
     work.set("threshold", 0.0)
     if hold:  # the loop holds the load at x0: a constant position command there
-        work.set("control_mode", L.CTRL_POSITION)
+        work.set("control_mode", ch.get("closed_loop_mode"))
         work.set("cmd_type", L.CMD_CONST)
         work.set("cmd_offset", x0)
     g_scale = max(abs(f) / ch.get("mass"), 1.0)
     idx_p = [L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L]
     if hold:
-        unknown = [L.Y_X] + idx_p + [L.Y_XV]
+        # the acceleration servo integrates the position error: it holds x0 exactly, with the velocity
+        # demand that opens the valve for the leakage as the unknown in place of the position
+        accel = int(ch.get("closed_loop_mode")) == L.CTRL_ACCEL
+        unknown = ([L.Y_VDEM] if accel else [L.Y_X]) + idx_p + [L.Y_XV]
         resid = [L.Y_V] + idx_p + [L.Y_VV]
-        scale_u = [ch.get("stroke")] + [ps] * 4 + [1.0]
+        scale_u = [0.01 * ch.get("valve_velocity_gain") if accel else ch.get("stroke")] + [ps] * 4 + [1.0]
+        if accel:
+            # start a little open: at a closed, zero-lap spool neither the spool nor the demand moves any
+            # flow, their columns of the Jacobian would be alike and Newton's first step singular
+            y[L.Y_XV] = 1e-3
+            y[L.Y_VDEM] = 1e-3 * ch.get("valve_velocity_gain")
         scale_r = [g_scale] + [ps * 1e3] * 4 + [ch.get("valve_wn") ** 2]
         if ch.get("supply_mode") > 0.5:
             # a pump-and-accumulator supply settles where the pump delivers the leakage: just below

@@ -169,7 +169,7 @@ def _position(ch: Channel, value: float | None) -> float:
 
 
 def _closed_loop(ch: Channel, x0: float, kind: int, amplitude: float, t0: float, **kw) -> np.ndarray:
-    ch.set("control_mode", L.CTRL_POSITION)
+    ch.set("control_mode", ch.get("closed_loop_mode"))
     ch.set("cmd_type", L.CMD_CONST)
     ch.set("cmd_offset", x0)
     y0 = equilibrium(ch, x0)
@@ -360,7 +360,7 @@ def _runaway(ch, a, opts):
         ch.set("damping", 0.0)
         ch.set("force_const", -sign * a["load_pressure"] * area)
     x0 = _position(ch, a["position"])
-    ch.set("control_mode", L.CTRL_POSITION)
+    ch.set("control_mode", ch.get("closed_loop_mode"))
     ch.set("cmd_type", L.CMD_CONST)
     ch.set("cmd_offset", x0)
     y0 = equilibrium(ch, x0)

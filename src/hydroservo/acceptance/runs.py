@@ -38,8 +38,9 @@ def axis_acceleration(r: PlatformResult, axis: int) -> np.ndarray:
 @dataclass
 class AxisLimits:
     """Single-axis capability from neutral: excursion (kinematics, functional leg limits),
-    velocity (the legs' loaded valve-limited speed) and acceleration (the legs' stall
-    forces, by inverse dynamics).  Quasi-static estimates."""
+    velocity (the legs' hard-over speed, or what the power unit's pumps sustain over a sine) and
+    acceleration (the legs' force on the dynamic share of supply, by inverse dynamics).
+    Quasi-static estimates (seed 000 §6.5, eqs. 6.25-6.30, for six legs)."""
 
     excursion: np.ndarray     # (6,) smaller of + / - excursion, m or rad
     velocity: np.ndarray      # (6,) m/s or rad/s
@@ -61,15 +62,24 @@ def axis_limits(model: PlatformModel) -> AxisLimits:
     lim = single_axis_limits(pl, "functional")
     exc = np.array([min(a.positive, a.negative) for a in lim])
     ch = model.channels[0]
+    design = pl.actuators[0]
     ps, pr = ch.get("supply_pressure"), ch.get("return_pressure")
     a1, a2 = ch.get("area_cap"), ch.get("area_rod")
     f0 = leg_loads(model, np.zeros(6))
-    f_push, f_pull = ps * a1 - pr * a2, -(ps * a2 - pr * a1)
-    # loaded leg speed in extension: the no-load speed of the open valve times sqrt(1 - load / stall)
-    # (the valve's orifice law, seed 000 §6.5)
-    vg = ch.get("valve_velocity_gain")
-    load = float(np.max(np.abs(f0)))
-    v_leg = vg * math.sqrt(max(1.0 - load / f_push, 0.0))
+    # the force a leg can add to its static load while its valve still meters the flow: the dynamic
+    # share of supply (seed 000 §6.5 eq. 6.30, "to avoid cavitation P_L < 0.66 P_s")
+    dyn = design.performance.dynamic_pressure_fraction
+    f_push, f_pull = dyn * ps * a1 - pr * a2, -(dyn * ps * a2 - pr * a1)
+    # leg speed: the hard-over velocity of the design calcs (§6.5 with the 100 psi return, leakage,
+    # friction and the pumps' droop), and at most what the shared pumps sustain over a sine: each leg
+    # draws A1 v extending and A2 v retracting, (A1 + A2) V / pi on average for a peak speed V (the
+    # accumulators carry the peaks, not the mean)
+    from hydroservo.analysis import analyse
+
+    v_leg = float(analyse(design).value("performance.max_velocity"))
+    q_pump = design.supply.flow
+    if q_pump:
+        v_leg = min(v_leg, math.pi * q_pump / (6 * (a1 + a2)))
     G = K.pose_jacobian(pl, np.zeros(6))
     vel = np.array([v_leg / max(np.max(np.abs(G[:, k])), 1e-12) for k in range(6)])
     acc = np.empty(6)

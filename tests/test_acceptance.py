@@ -116,7 +116,8 @@ def test_suite_quick_results(model):
     assert bz["travel_to_velocity"] == pytest.approx(m["velocity"][2] / (2 * math.pi * m["excursion"][2]))
     assert bz["velocity_to_acceleration"] == pytest.approx(m["acceleration"][2] / (2 * math.pi * m["velocity"][2]))
     # a symmetric platform in pure heave loads all six legs alike
-    assert res["leg-balance"].metrics["force_spread"] < 1e-6
+    # the example's jacks differ (legs.scatter: valve gain 2.5 %, friction 20 %, transducer zero 0.1 mm)
+    assert 1e-3 < res["leg-balance"].metrics["force_spread"] < 0.05
     # latency = command chain (host frame + hold + filter group delay) + the measured servo delay
     lat = res["latency"].metrics
     assert lat["total"] == pytest.approx(lat["servo_latency"] + lat["command_chain"]["total"])

@@ -136,7 +136,15 @@ def _vertical_platform(tmp_path):
     joints = [[f"{rad * math.cos(a)} m", f"{rad * math.sin(a)} m", "0 m"] for a in ang]
     raw["geometry"] = {"base_joints": joints, "top_joints": joints}
     raw["payload"]["cg"] = ["0 m", "0 m", "0 m"]
+    raw["legs"].pop("scatter", None)   # six identical jacks
     return parse_platform(raw, "vertical", str(EXAMPLES))
+
+
+def _identical_jacks():
+    """The Series 500 platform with six identical jacks (no legs.scatter)."""
+    raw = tomllib.loads(S500_PLATFORM.read_text())
+    raw["legs"].pop("scatter", None)
+    return parse_platform(raw, "identical", str(EXAMPLES))
 
 
 def test_vertical_legs_heave_step_equals_one_channel_with_a_sixth_of_the_payload(tmp_path):
@@ -201,9 +209,10 @@ def test_heave_mode_closed_form_and_eq_2_26(model, p500):
     assert all(4.0 < m.frequency < 35.0 for m in closed)
 
 
-def test_heave_sine_momentum_balance(p500):
+def test_heave_sine_momentum_balance():
+    p500 = _identical_jacks()
     r = simulate_platform(p500, "heave-sine", {"amplitude": "1 in", "frequency": "0.5 Hz"}, duration=6.0)
-    # symmetric motion: all six legs carry the same force
+    # symmetric motion of six identical jacks: all six legs carry the same force
     f = r.leg("force")
     assert np.max(np.abs(f - f[:, :1])) < 1e-3 * np.max(np.abs(f))
     # over whole periods the heave acceleration averages out: sum F n_z = m g on average
@@ -299,3 +308,26 @@ def test_platform_commands_beyond_the_legs_stroke_are_refused(scenario, sets):
     r = subprocess.run(argv, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "beyond their stroke" in " ".join(r.stderr.split())
+
+
+def test_scattered_jacks_differ_as_drawn():
+    """legs.scatter: one deterministic draw per seed; the valve gains, friction and transducer zeros
+    of the six legs differ by the stated spread, and the loops hold each leg short by its zero error."""
+    p = load_platform(S500_PLATFORM)
+    sc = p.spec.legs.scatter
+    m1, m2 = PlatformModel.from_platform(p), PlatformModel.from_platform(p)
+    same = _identical_jacks()
+    m0 = PlatformModel.from_platform(same)
+    k = np.array([c.get("k_land") for c in m1.channels]) / m0.channels[0].get("k_land")
+    fr = np.array([c.get("coulomb") for c in m1.channels]) / m0.channels[0].get("coulomb")
+    bias = m1.p[D.PP_LEG_BIAS:D.PP_LEG_BIAS + 6]
+    assert np.array_equal(k, [c.get("k_land") / m0.channels[0].get("k_land") for c in m2.channels])  # reproducible
+    rng = np.random.default_rng(sc.seed)
+    dg, dfr, dl = (rng.standard_normal(6) for _ in range(3))
+    np.testing.assert_allclose(k, 1 + sc.valve_gain * dg, rtol=1e-12)
+    np.testing.assert_allclose(fr, np.maximum(1 + sc.friction * dfr, 0.0), rtol=1e-12)
+    np.testing.assert_allclose(bias, sc.length * dl, rtol=1e-12)
+    # at rest each loop holds its leg at the command less its transducer's zero error (integral action)
+    y = m1.equilibrium(np.zeros(6))
+    held = K.inverse(p, y[:6]) - K.inverse(p, np.zeros(6))
+    np.testing.assert_allclose(held, -bias, atol=2e-6)

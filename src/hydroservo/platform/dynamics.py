@@ -167,6 +167,20 @@ class PlatformModel:
                 for name in ("pump_flow", "acc_gas_volume", "supply_line_volume"):
                     ch.set(name, ch.get(name) / D.N_LEGS)
             notes.append("supply: one pump-and-accumulator node shared by the six legs (seed 000 §1, §2.1)")
+        sc = platform.spec.legs.scatter
+        if sc is not None and (sc.valve_gain > 0 or sc.friction > 0 or sc.length > 0):
+            # manufacturing differences between the jacks, one draw per platform (legs.scatter)
+            rng = np.random.default_rng(sc.seed)
+            dg, dfr, dl = (rng.standard_normal(D.N_LEGS) for _ in range(3))
+            for i, ch in enumerate(channels):
+                ch.set("k_land", ch.get("k_land") * max(1.0 + sc.valve_gain * dg[i], 0.1))
+                for name in ("coulomb", "stiction"):
+                    ch.set(name, ch.get(name) * max(1.0 + sc.friction * dfr[i], 0.0))
+            leg_bias = sc.length * dl
+            notes.append(f"legs differ (legs.scatter, seed {sc.seed}): valve gain {sc.valve_gain:.3g}, friction "
+                         f"{sc.friction:.3g} relative, transducer zero {sc.length * 1e3:.3g} mm (1 sigma)")
+        else:
+            leg_bias = np.zeros(D.N_LEGS)
         size = D.HEADER_SIZE + D.N_LEGS * D.CHAN_SIZE + max(table_rows, 0) * D.TABLE_COLS
         p = np.zeros(size)
         p[D.PP_BASE:D.PP_BASE + 18] = platform.base.ravel()
@@ -178,6 +192,7 @@ class PlatformModel:
         p[D.PP_MINV_BODY:D.PP_MINV_BODY + 36] = np.linalg.inv(body_mass_matrix(mass, cg, inertia)).ravel()
         p[D.PP_GRAVITY] = platform.gravity
         p[D.PP_LMIN:D.PP_LMIN + 6] = l0
+        p[D.PP_LEG_BIAS:D.PP_LEG_BIAS + 6] = leg_bias
         p[D.PP_NH] = len(hyd)
         p[D.PP_HYD:D.PP_HYD + len(hyd)] = hyd
         p[D.PP_NHEAD] = D.N_BODY + (1 if shared else 0)

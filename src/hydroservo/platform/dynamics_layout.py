@@ -46,6 +46,7 @@ _HEADER = (
     ("mass", 1), ("cg", 3), ("inertia", 9), ("gravity", 1),   # rigid body incl. the rods (about cg, platform axes)
     ("minv_body", 36),     # inverse of the (constant) body-frame mass matrix of the Newton-Euler equations
     ("lmin", N_LEGS),
+    ("leg_bias", N_LEGS),  # position transducers' zero error: each loop holds its leg this much short (legs.scatter)
     ("nh", 1), ("hyd", MAX_HYD),
     ("nhead", 1),          # 12, or 13 with the shared supply node y[Y_SUPPLY]
     # pose command: q_c(t) = q0 + amp * s(t) with the channel's waveform s (unit amplitude) per axis

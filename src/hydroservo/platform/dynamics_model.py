@@ -369,7 +369,7 @@ def _leg_commands(t, p):
             L1 = s * b1[3 * i + 1] - b2[3 * i + 1] + c[3 * i + 1]
             L2 = s * b1[3 * i + 2] - b2[3 * i + 2] + c[3 * i + 2]
             off = D.PP_CHAN0 + i * CS
-            p[off + CL.P_CMD_OFFSET] = L0 - p[D.PP_LMIN + i]
+            p[off + CL.P_CMD_OFFSET] = L0 - p[D.PP_LMIN + i] - p[D.PP_LEG_BIAS + i]
             p[off + CL.P_CMD_EXT_VEL] = L1 * ds
             p[off + CL.P_CMD_EXT_ACC] = L2 * ds * ds + L1 * dds
         return
@@ -381,7 +381,7 @@ def _leg_commands(t, p):
     leg_accelerations(qc, qdc, qddc, p, ws)
     for i in range(6):
         off = D.PP_CHAN0 + i * CS
-        p[off + CL.P_CMD_OFFSET] = ws[_L + i] - p[D.PP_LMIN + i]
+        p[off + CL.P_CMD_OFFSET] = ws[_L + i] - p[D.PP_LMIN + i] - p[D.PP_LEG_BIAS + i]
         p[off + CL.P_CMD_EXT_VEL] = ws[_LD + i]
         p[off + CL.P_CMD_EXT_ACC] = ws[_LDDC + i]
     if int(p[D.PP_CMD_KIND]) == D.PCMD_CONST:

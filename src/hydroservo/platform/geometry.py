@@ -114,6 +114,18 @@ class Geometry(_Section):
         return self
 
 
+class Scatter(_Section):
+    """Manufacturing differences between the six jacks (1 sigma), drawn once per platform from
+    ``seed``: what makes a real platform's legs, and so its cross-axis motion, unequal."""
+
+    valve_gain: q("", positive=False, nonnegative=True) = Field(0.0, description="relative spread of the servovalves' "
+                                                                                 "flow gain (seed 000 Table 5.1: rated flow +/- 5 %)")
+    friction: q("", positive=False, nonnegative=True) = Field(0.0, description="relative spread of the seal friction")
+    length: q("m", positive=False, nonnegative=True) = Field(0.0, description="spread of the position transducers' zero "
+                                                                              "(the leg length each loop holds)")
+    seed: int = Field(0, description="random seed of the draw (the same seed, the same platform)")
+
+
 class Legs(_Section):
     """The six servo-actuators.  Lengths are pivot to pivot; each defaults to the actuator design's
     ``cylinder.pivot_length_*``."""
@@ -131,6 +143,8 @@ class Legs(_Section):
     tube_cg_from_base: LengthNN | None = Field(None, description="distance of the tube's centre of gravity from the base joint")
     base_joint_max_angle: Angle | None = Field(None, description="largest angle of a leg from the base joint axis (z)")
     top_joint_max_angle: Angle | None = Field(None, description="largest angle of a leg from the upper joint axis (platform -z)")
+    scatter: Scatter | None = Field(None, description="differences between the six jacks (valve gain, friction, "
+                                                      "transducer zero); default: six identical jacks")
     bulk_modulus: Pressure | None = Field(None, description="effective bulk modulus of the oil in all six legs, in place of the "
                                                             "actuator designs' fluid.bulk_modulus (e.g. identified from measured "
                                                             "modes by `hydroservo platform identify`: entrained air, hose and seal "

@@ -355,6 +355,10 @@ def linearize(
     lm = lin(d, x0, valve=valve.value, loop=loop.value)
     steps = step_metrics(lm) if loop.value == "closed" and valve.value == "open" else {}
     bw = bandwidths(lm) if not (valve.value == "closed") else {"bandwidth_3db": None, "bandwidth_90deg": None}
+    if loop.value == "closed" and valve.value == "open":
+        # the drive circuit's full command (position, velocity and acceleration demand together)
+        bwa = bandwidths(lm, "trajectory", "acceleration")
+        bw |= {"acceleration_bandwidth_3db": bwa["bandwidth_3db"], "acceleration_bandwidth_90deg": bwa["bandwidth_90deg"]}
     mg = margins(d, x0) if loop.value == "closed" and valve.value == "open" else {"gain_margin_db": None, "phase_margin_deg": None}
     st = stability(lm)
     data = {"operating_point": lm.operating_point, "states": lm.states, "stable": st["stable"],
@@ -375,9 +379,12 @@ def linearize(
     for i, m in enumerate(lm.modes()):
         t.add_row(str(i + 1), f"{m['frequency']:.4g} Hz", f"{m['damping']:.3g}")
     out.print(t)
-    for k in ("bandwidth_3db", "bandwidth_90deg"):
+    for k, what in (("bandwidth_3db", "position loop alone (position command only)"),
+                    ("bandwidth_90deg", "position loop alone (position command only)"),
+                    ("acceleration_bandwidth_3db", "acceleration over acceleration command (full drive command)"),
+                    ("acceleration_bandwidth_90deg", "acceleration over acceleration command (full drive command)")):
         if data.get(k) is not None:
-            out.print(f"{k}: {data[k]:.4g} Hz")
+            out.print(f"{k}: {data[k]:.4g} Hz, {what}")
     for k in ("gain_margin_db", "phase_margin_deg", "min_phase_margin_deg", "gain_crossover_hz"):
         if data.get(k) is not None:
             out.print(f"{k}: {data[k]:.4g}")

@@ -107,11 +107,12 @@ def _linear_model(model: PlatformModel, q0, valves: str):
     return m, y0, J[np.ix_(keep, keep)]
 
 
-def _modes_from_eig(lam: np.ndarray, vecs: np.ndarray, lc: float, n: int = 6) -> list[Mode]:
-    """The n oscillatory modes with the largest pose participation (first 6 rows of each vector)."""
+def _modes_from_eig(lam: np.ndarray, vecs: np.ndarray, lc: float, n: int = 6, w_min: float = 0.0) -> list[Mode]:
+    """The n oscillatory modes with the largest pose participation (first 6 rows of each vector),
+    above ``w_min`` rad/s."""
     cands = []
     for k in range(len(lam)):
-        if lam[k].imag <= 1e-9 * max(abs(lam[k]), 1.0):
+        if lam[k].imag <= 1e-9 * max(abs(lam[k]), 1.0) or abs(lam[k]) < w_min:
             continue
         v = vecs[:6, k].copy()
         v[3:] *= lc
@@ -139,7 +140,14 @@ def linearised_modes(model: PlatformModel, q0=None, valves: str = "closed") -> t
     m, y0, A = _linear_model(model, q0, valves)
     # scale states so that the eigenvectors' pose part is comparable across units
     lam, vecs = np.linalg.eig(A)
-    modes = _modes_from_eig(lam, vecs, model.platform.characteristic_length)
+    # with the loops closed, the position loops' own poles (about w0 of the acceleration servo, K_v of a
+    # position loop) move the whole payload too: they are the servo's response, not hydraulic modes
+    w_min = 0.0
+    if valves == "open":
+        ch = m.channels[0]
+        w_loop = math.sqrt(ch.get("w0sq")) if int(ch.get("closed_loop_mode")) == CL.CTRL_ACCEL else ch.get("kv")
+        w_min = 3.0 * w_loop
+    modes = _modes_from_eig(lam, vecs, model.platform.characteristic_length, w_min=w_min)
     info = {"pose": q0.tolist(), "valves": valves, "states": int(A.shape[0]),
             "leg_lengths": K.inverse(model.platform, y0[:6]).tolist(),
             "leg_positions": (K.inverse(model.platform, y0[:6]) - m.p[D.PP_LMIN:D.PP_LMIN + 6]).tolist()}

@@ -182,8 +182,10 @@ def headline(ctx: Context) -> list:
     add("lowest blocked-port resonance (formula)", "resonance.blocked_port_minimum", "Hz", "seed 000 §2.3")
     lin = ctx.results.get("linear", {})
     for key, label, unit in (("natural_frequency_minimum", "lowest natural frequency over the stroke (linearised simulator)", "Hz"),
-                             ("bandwidth_3db", "closed-loop bandwidth, -3 dB (linearised)", "Hz"),
-                             ("bandwidth_90deg", "closed-loop 90-degree frequency (linearised)", "Hz"),
+                             ("bandwidth_3db", "position loop alone (position command only), -3 dB (linearised)", "Hz"),
+                             ("acceleration_bandwidth_3db", "acceleration response (position, velocity and acceleration "
+                              "demand together, seed 000 §6.7), -3 dB (linearised)", "Hz"),
+                             ("acceleration_bandwidth_90deg", "acceleration response, -90 degrees (linearised)", "Hz"),
                              ("gain_margin_db", "position-loop gain margin [dB]", ""),
                              ("phase_margin_deg", "position-loop phase margin [deg]", "")):
         if lin.get(key) is not None:
@@ -1054,8 +1056,13 @@ def control_section(ctx: Context) -> Section:
         ctx.warnings.append(msg)
         return s
     lin.update(bw)
+    bwa = bandwidths(lm, "trajectory", "acceleration")
+    lin.update({"acceleration_bandwidth_3db": bwa["bandwidth_3db"], "acceleration_bandwidth_90deg": bwa["bandwidth_90deg"]})
     lin.update({k: mg.get(k) for k in ("gain_margin_db", "phase_margin_deg", "gain_crossover_hz", "phase_crossover_hz")})
-    rows = [("closed-loop bandwidth (-3 dB)", bw["bandwidth_3db"], "Hz"), ("closed-loop 90-degree frequency", bw["bandwidth_90deg"], "Hz"),
+    rows = [("position loop alone, position command only (-3 dB)", bw["bandwidth_3db"], "Hz"),
+            ("position loop alone, 90-degree frequency", bw["bandwidth_90deg"], "Hz"),
+            ("acceleration response, the drive circuit's full command (-3 dB)", bwa["bandwidth_3db"], "Hz"),
+            ("acceleration response, 90-degree frequency", bwa["bandwidth_90deg"], "Hz"),
             ("gain margin", mg.get("gain_margin_db"), "dB"), ("phase margin", mg.get("phase_margin_deg"), "deg"),
             ("gain crossover", mg.get("gain_crossover_hz"), "Hz"), ("phase crossover", mg.get("phase_crossover_hz"), "Hz")]
     s.blocks.append(table(["quantity", "value"], [(a, "–" if b is None else f"{b:.4g} {u}") for a, b, u in rows],
@@ -1075,13 +1082,18 @@ def fig_bode(ctx: Context, lm, bw: dict) -> F.Figure:
     gp, ga = 20 * np.log10(np.abs(hp)), 20 * np.log10(np.abs(ha))
     php = np.degrees(np.unwrap(np.angle(hp)))
     pha = np.degrees(np.unwrap(np.angle(ha)))
+    ht = lm.frequency_response(f, "trajectory", "acceleration")
+    gt, pht = 20 * np.log10(np.abs(ht)), np.degrees(np.unwrap(np.angle(ht)))
     fig, axs = F.new(3, 1, size=(7.0, 7.2), sharex=True)
     a0, a1, a2 = axs[0, 0], axs[1, 0], axs[2, 0]
     a0.semilogx(f, gp, label="position / position command")
+    a0.semilogx(f, gt, color="#2ca02c", label="acceleration / acceleration command (position, velocity and "
+                                              "acceleration demand together)")
     a0.axhline(-3, color="grey", lw=0.6)
     a1.semilogx(f, ga, color="#ff7f0e", label="acceleration / position command")
     a2.semilogx(f, php, label="position / command")
     a2.semilogx(f, pha, color="#ff7f0e", label="acceleration / command")
+    a2.semilogx(f, pht, color="#2ca02c", label="acceleration / acceleration command")
     a2.axhline(-90, color="grey", lw=0.6)
     if bw.get("bandwidth_3db"):
         F.mark(a0, bw["bandwidth_3db"], -3.0, label=f"design: -3 dB at {bw['bandwidth_3db']:.3g} Hz")
@@ -1096,12 +1108,15 @@ def fig_bode(ctx: Context, lm, bw: dict) -> F.Figure:
         a.grid(True, which="both", alpha=0.3)
         F.plain_log(a, "x")
     ser = [_series("closed loop", "frequency", "Hz", f, position_gain_db=("dB", gp), position_phase=("deg", php),
-                   acceleration_gain_db=("dB re 1/s^2", ga), acceleration_phase=("deg", pha))]
+                   acceleration_gain_db=("dB re 1/s^2", ga), acceleration_phase=("deg", pha),
+                   trajectory_acceleration_gain_db=("dB", gt), trajectory_acceleration_phase=("deg", pht))]
     pts = [_pt("bandwidth", bandwidth_3db=(bw.get("bandwidth_3db") or float("nan"), "Hz"),
                bandwidth_90deg=(bw.get("bandwidth_90deg") or float("nan"), "Hz"))]
-    cap = ("Bode diagram of the closed position loop, linearised at mid-stroke from the simulator's own right-hand side "
-           "(hydroservo.linear): position and acceleration over the position command. Acceleration gain in dB of "
-           "(m/s²)/m, the same in both unit systems.")
+    cap = ("Bode diagram of the closed loop, linearised at mid-stroke from the simulator's own right-hand side "
+           "(hydroservo.linear): position and acceleration over a position command alone (the position loop's own "
+           "bandwidth), and acceleration over the acceleration command when the position, velocity and acceleration "
+           "demand of one trajectory arrive together, as the wash-out sends them (seed 000 §6.7, Figs. 6.10-6.11). "
+           "Acceleration over position command in dB of (m/s²)/m, the same in both unit systems.")
     return F.finish(fig, "fig-bode", cap, ser, pts)
 
 

@@ -33,6 +33,7 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
+    rich_markup_mode=None,   # help texts quote TOML sections ("[acceptance]"): no console markup in them
 )
 out = Console(soft_wrap=False, width=200 if not sys.stdout.isatty() else None)
 err = Console(stderr=True)
@@ -581,8 +582,8 @@ def report(
 
 
 # --- fit and valves command groups (hydroservo.calcs.ulrich_fit, hydroservo.valves) ---
-fit_app = typer.Typer(help="Fit model parameters to measured data.", no_args_is_help=True)
-valves_app = typer.Typer(help="Servovalve catalogue: seed 000 Table 5.1 presets and datasheet files.", no_args_is_help=True)
+fit_app = typer.Typer(rich_markup_mode=None, help="Fit model parameters to measured data.", no_args_is_help=True)
+valves_app = typer.Typer(rich_markup_mode=None, help="Servovalve catalogue: seed 000 Table 5.1 presets and datasheet files.", no_args_is_help=True)
 app.add_typer(fit_app, name="fit")
 app.add_typer(valves_app, name="valves")
 
@@ -731,7 +732,7 @@ def valves_show(
 
 
 # ---- design studies (hydroservo.studies, docs/studies.md) ----
-study_app = typer.Typer(help="Design studies: sweeps, Monte Carlo and optimisation on Dask; results in Parquet.",
+study_app = typer.Typer(rich_markup_mode=None, help="Design studies: sweeps, Monte Carlo and optimisation on Dask; results in Parquet.",
                         no_args_is_help=True)
 app.add_typer(study_app, name="study")
 
@@ -850,7 +851,7 @@ def study_plot(
         out.print(f)
 
 
-platform_app = typer.Typer(help="Six-degree-of-freedom motion platform: kinematics, envelope, hydraulic modes, coupled simulation.",
+platform_app = typer.Typer(rich_markup_mode=None, help="Six-degree-of-freedom motion platform: kinematics, envelope, hydraulic modes, coupled simulation.",
                            no_args_is_help=True)
 app.add_typer(platform_app, name="platform")
 

@@ -118,3 +118,56 @@ def test_acceleration_loop_needs_its_frequency_and_damping(tmp_path):
     with pytest.raises(DesignFileError) as exc:
         load_design(bad)
     assert "applies only with control.loop" in str(exc.value)
+
+
+def _feedback(d, static=0.0, dynamic=0.0, corner=1.0):
+    c = d.control.model_copy(update={"pressure_feedback_gain": static, "dynamic_pressure_feedback_gain": dynamic,
+                                     "dynamic_pressure_feedback_frequency": corner if dynamic else None})
+    return d.model_copy(update={"control": c})
+
+
+def test_dynamic_pressure_feedback_damps_without_the_static_load_sensitivity(design):
+    """Seed 000 §6.2, eq. 6.23: pressure feedback damps the oil-column mode 'but has the disadvantage of
+    increased load sensitivity'; through tau s / (1 + tau s) 'at low frequencies H = 0 and the load
+    stiffness is not affected'.  Compliance to an external force at 0.01 Hz and the mode's damping."""
+    def mode_and_compliance(d):
+        lm = linearize(d)
+        mode = min((m for m in lm.modes() if m["oscillatory"] and m["frequency"] > 5), key=lambda m: m["frequency"])
+        return mode["damping"], abs(lm.frequency_response(np.array([0.01]), "force", "position")[0])
+
+    z0, c0 = mode_and_compliance(_feedback(design))
+    zs, cs = mode_and_compliance(_feedback(design, static=6e-6))
+    zd, cd = mode_and_compliance(_feedback(design, dynamic=6e-6))
+    assert z0 < 0.02 and zs > 0.2 and zd > 0.2           # both damp the 13-19 Hz oil-column mode
+    assert cs > 5 * c0                                  # the static path makes the jack soft to load changes
+    assert cd == pytest.approx(c0, rel=0.05)            # the dynamic one leaves it as without feedback
+
+
+def test_dynamic_pressure_feedback_jacobian_and_run(design):
+    d = _feedback(design, dynamic=6e-6)
+    ch = Channel.from_design(d)
+    assert L.Y_DPF in ch.active_states()
+    y = equilibrium(ch, 0.3)
+    a1, a2 = ch.get("area_cap"), ch.get("area_rod")
+    assert y[L.Y_DPF] == pytest.approx(y[L.Y_P1L] * a1 - y[L.Y_P2L] * a2)   # the low-pass holds the static force
+    from hydroservo.simulation import channel_model as M
+
+    y2 = y.copy()
+    y2[L.Y_DPF] *= 0.9
+    y2[L.Y_V] = 0.01
+    J = np.zeros((L.N_STATES, L.N_STATES))
+    M.jacobian(0.0, y2, ch.p, J)
+    aux = np.empty(L.N_AUX)
+    for k in (L.Y_DPF, L.Y_P1L, L.Y_P2L):
+        h = 1e-6 * max(abs(y2[k]), 1.0)
+        dp, dm = np.empty(L.N_STATES), np.empty(L.N_STATES)
+        yp, ym = y2.copy(), y2.copy()
+        yp[k] += h
+        ym[k] -= h
+        M.evaluate(0.0, yp, ch.p, dp, aux, False)
+        M.evaluate(0.0, ym, ch.p, dm, aux, False)
+        np.testing.assert_allclose(J[:, k], (dp - dm) / (2 * h), rtol=1e-5, atol=1e-6 * np.max(np.abs(J[:, k])))
+    from hydroservo.simulation.scenarios import simulate
+
+    r = simulate(d, "step", {"amplitude": "5 mm"})
+    assert abs(r.column("x")[-1] - (r.column("command")[-1])) < 1e-4

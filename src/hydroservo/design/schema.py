@@ -396,6 +396,13 @@ class Control(Section):
         0.0, description="the force feedback's minus-sign path (seed 000 §6.7 b: compensation of the oil compressibility): "
                          "velocity demand reduced by this gain times the load force from the port pressures, which damps "
                          "the hydraulic resonance as a valve's pressure gain does (§2.3.5)")
+    dynamic_pressure_feedback_gain: q("m/s/N", nonnegative=True) = Field(
+        0.0, description="dynamic pressure feedback (seed 000 eq. 6.23): velocity demand reduced by this gain times the "
+                         "load force through tau s / (1 + tau s); damps the oil-column modes without the static load "
+                         "sensitivity of pressure feedback")
+    dynamic_pressure_feedback_frequency: Frequency | None = Field(
+        None, description="corner 1 / (2 pi tau) of the dynamic pressure feedback's high-pass (seed 000: well below "
+                          "the hydraulic resonance, 1 / (tau w0) << 1)")
     command_filter_cutoff: Frequency | None = Field(None, description="cut-off of the 5th-order elliptic command filter")
     current_limit: Ratio = Field(1.0, description="current amplifier limit as a fraction of rated current")
 
@@ -403,6 +410,9 @@ class Control(Section):
     def _one_gain(self):
         if self.position_loop_gain is not None and self.spool_per_error is not None:
             raise CrossFieldError([("spool_per_error", self.spool_per_error, "cannot be given together with control.position_loop_gain; give one")])
+        if self.dynamic_pressure_feedback_gain > 0 and self.dynamic_pressure_feedback_frequency is None:
+            raise CrossFieldError([("dynamic_pressure_feedback_frequency", None, "is required with a dynamic pressure "
+                                    "feedback gain (the corner of its high-pass, seed 000 eq. 6.23)")])
         if self.loop == "acceleration":
             missing = [(f, None, "is required with control.loop = 'acceleration' (seed 000 §6.7: w0 and zeta of the "
                         "position loop)") for f in ("position_loop_frequency", "position_loop_damping")

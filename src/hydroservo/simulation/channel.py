@@ -325,6 +325,9 @@ class Channel:
         put("kacc", ctl.acceleration_feedforward)
         put("kforce", ctl.force_feedback_gain - ctl.pressure_feedback_gain)   # the two paths of §6.7 b, one gain
         put("force_ref", mass * g_axial - ld.external_force)
+        if ctl.dynamic_pressure_feedback_gain > 0:
+            put("kdpf", ctl.dynamic_pressure_feedback_gain)
+            put("dpf_tau", 1.0 / (2.0 * math.pi * ctl.dynamic_pressure_feedback_frequency))
         if ctl.lead_zero_frequency and ctl.lead_pole_frequency:
             put("lead_tz", 1.0 / (2.0 * math.pi * ctl.lead_zero_frequency))
             put("lead_tp", 1.0 / (2.0 * math.pi * ctl.lead_pole_frequency))
@@ -372,6 +375,8 @@ class Channel:
             idx.append(L.Y_PS)
         if int(self.get("closed_loop_mode")) == L.CTRL_ACCEL:
             idx.append(L.Y_VDEM)
+        if self.get("dpf_tau") > 0.0:
+            idx.append(L.Y_DPF)
         if bookkeeping:
             idx += [L.Y_M_IN, L.Y_M_OUT]
         return np.array(sorted(idx), dtype=int)

@@ -211,12 +211,13 @@ def command(t, p):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def demand(cmd0, cmd1, cmd2, x, vdem, p1l, p2l, p):
+def demand(cmd0, cmd1, cmd2, x, vdem, dpf, p1l, p2l, p):
     """The controller's valve demand (seed 000 §6.7) as a fraction of rated current, scaled by
     the valve's no-load velocity gain.  Position loop: K_v (x_c - x) with velocity (K3) and
     acceleration feed-forward; acceleration servo: the integrated velocity demand ``vdem``
     (:func:`velocity_demand_rate`) with the acceleration feed-forward; both with the force
-    feedback computed from the port pressure transducers (§1.3).  Open loop: the command."""
+    feedback computed from the port pressure transducers (§1.3) and its dynamic form (eq. 6.23:
+    the load force less its low-passed value ``dpf``).  Open loop: the command."""
     mode = int(p[L.P_CONTROL_MODE])
     if mode == L.CTRL_POSITION or mode == L.CTRL_ACCEL:
         f_hyd_meas = p1l * p[L.P_AREA_CAP] - p2l * p[L.P_AREA_ROD]
@@ -225,6 +226,8 @@ def demand(cmd0, cmd1, cmd2, x, vdem, p1l, p2l, p):
         else:
             base = vdem
         vel = base + p[L.P_KACC] * cmd2 + p[L.P_KFORCE] * (f_hyd_meas - p[L.P_FORCE_REF])
+        if p[L.P_DPF_TAU] > 0.0:
+            vel -= p[L.P_KDPF] * (f_hyd_meas - dpf)
         return vel / p[L.P_VALVE_VELOCITY_GAIN]
     return cmd0
 
@@ -331,7 +334,11 @@ def evaluate(t, y, p, dydt, aux, want_aux):
 
     # --- command and controller (seed 000 §6.7) --------------------------------
     cmd0, cmd1, cmd2, _ = command(t, p)
-    u = demand(cmd0, cmd1, cmd2, x, y[L.Y_VDEM], p1l, p2l, p)
+    u = demand(cmd0, cmd1, cmd2, x, y[L.Y_VDEM], y[L.Y_DPF], p1l, p2l, p)
+    if p[L.P_DPF_TAU] > 0.0:
+        ddpf = (p1l * a1 - p2l * a2 - y[L.Y_DPF]) / p[L.P_DPF_TAU]
+    else:
+        ddpf = 0.0
     if int(p[L.P_CONTROL_MODE]) == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:
         dvdem = velocity_demand_rate(cmd0, cmd1, cmd2, x, v, u, p)
     else:
@@ -493,6 +500,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     dydt[L.Y_Z] = dz
     dydt[L.Y_LEAD] = dlead
     dydt[L.Y_VDEM] = dvdem
+    dydt[L.Y_DPF] = ddpf
     dydt[L.Y_HYST] = dhyst
     dydt[L.Y_PS] = dps
     dydt[L.Y_M_IN] = m_in
@@ -693,9 +701,9 @@ def jacobian(t, y, p, J):
 def _jacobian_at_pressures(t, y, p, J):
     """df/dy of :func:`evaluate` with respect to the node pressures (equal to the pressure
     states above the cavitation floor)."""
-    X, V, P1, P2, P1L, P2L, XV, VV, Z, LEAD, HYST, PS, MIN, MOUT, VDEM = (
+    X, V, P1, P2, P1L, P2L, XV, VV, Z, LEAD, HYST, PS, MIN, MOUT, VDEM, DPF = (
         L.Y_X, L.Y_V, L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L, L.Y_XV, L.Y_VV, L.Y_Z, L.Y_LEAD, L.Y_HYST, L.Y_PS,
-        L.Y_M_IN, L.Y_M_OUT, L.Y_VDEM)
+        L.Y_M_IN, L.Y_M_OUT, L.Y_VDEM, L.Y_DPF)
     x, v = y[X], y[V]
     p1, p2 = node_pressure(y[P1], p), node_pressure(y[P2], p)
     p1l, p2l = node_pressure(y[P1L], p), node_pressure(y[P2L], p)
@@ -710,9 +718,14 @@ def _jacobian_at_pressures(t, y, p, J):
     a1c, a2c = p[L.P_AREA_CAP_CUSHION], p[L.P_AREA_ROD_CUSHION]
 
     # controller: u(x, vdem, p1l, p2l), the acceleration servo's integrator, lead, current limit
-    du_x = du_p1l = du_p2l = du_vdem = 0.0
+    du_x = du_p1l = du_p2l = du_vdem = du_dpf = 0.0
     cmd0, cmd1, cmd2, _ = command(t, p)
-    u = demand(cmd0, cmd1, cmd2, x, y[VDEM], p1l, p2l, p)
+    u = demand(cmd0, cmd1, cmd2, x, y[VDEM], y[DPF], p1l, p2l, p)
+    tau_d = p[L.P_DPF_TAU]
+    if tau_d > 0.0:
+        J[DPF, P1L] = a1 / tau_d
+        J[DPF, P2L] = -a2 / tau_d
+        J[DPF, DPF] = -1.0 / tau_d
     mode = int(p[L.P_CONTROL_MODE])
     if mode == L.CTRL_POSITION or mode == L.CTRL_ACCEL:
         vg = p[L.P_VALVE_VELOCITY_GAIN]
@@ -720,8 +733,11 @@ def _jacobian_at_pressures(t, y, p, J):
             du_x = -p[L.P_KV] / vg
         else:
             du_vdem = 1.0 / vg
-        du_p1l = p[L.P_KFORCE] * a1 / vg
-        du_p2l = -p[L.P_KFORCE] * a2 / vg
+        kf = p[L.P_KFORCE] - (p[L.P_KDPF] if tau_d > 0.0 else 0.0)
+        du_p1l = kf * a1 / vg
+        du_p2l = -kf * a2 / vg
+        if tau_d > 0.0:
+            du_dpf = p[L.P_KDPF] / vg
         if mode == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:
             imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
             aw = p[L.P_AW_RATE] * vg * ((1.0 if -imax_u < u < imax_u else 0.0) - 1.0)
@@ -730,11 +746,13 @@ def _jacobian_at_pressures(t, y, p, J):
             J[VDEM, VDEM] = aw * du_vdem
             J[VDEM, P1L] = aw * du_p1l
             J[VDEM, P2L] = aw * du_p2l
+            J[VDEM, DPF] = aw * du_dpf
     tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
     lead = y[LEAD]
     if tp > 0.0:
         J[LEAD, X] = du_x / tp
         J[LEAD, VDEM] = du_vdem / tp
+        J[LEAD, DPF] = du_dpf / tp
         J[LEAD, P1L] = du_p1l / tp
         J[LEAD, P2L] = du_p2l / tp
         J[LEAD, LEAD] = -1.0 / tp
@@ -753,6 +771,7 @@ def _jacobian_at_pressures(t, y, p, J):
     # partials of i_frac with respect to states: via u (x, vdem, p1l, p2l) and lead
     di_x, di_p1l, di_p2l, di_lead = di * duo_u * du_x, di * duo_u * du_p1l, di * duo_u * du_p2l, di * duo_lead
     di_vdem = di * duo_u * du_vdem
+    di_dpf = di * duo_u * du_dpf
 
     hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
     hyst = y[HYST]
@@ -765,11 +784,13 @@ def _jacobian_at_pressures(t, y, p, J):
         J[HYST, P2L] = rate * dz_e * di_p2l
         J[HYST, LEAD] = rate * dz_e * di_lead
         J[HYST, VDEM] = rate * dz_e * di_vdem
+        J[HYST, DPF] = rate * dz_e * di_dpf
         J[HYST, HYST] = -rate * dz_e
-        dd_x = dd_p1l = dd_p2l = dd_lead = dd_vdem = 0.0
+        dd_x = dd_p1l = dd_p2l = dd_lead = dd_vdem = dd_dpf = 0.0
         dd_hyst = 1.0
     else:
         dd_x, dd_p1l, dd_p2l, dd_lead, dd_hyst, dd_vdem = di_x, di_p1l, di_p2l, di_lead, 0.0, di_vdem
+        dd_dpf = di_dpf
     dzone = 0.0 if failed else 1.0
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
     J[XV, VV] = 1.0
@@ -782,6 +803,7 @@ def _jacobian_at_pressures(t, y, p, J):
     J[VV, LEAD] = w2 * dd_lead
     J[VV, HYST] = w2 * dd_hyst
     J[VV, VDEM] = w2 * dd_vdem
+    J[VV, DPF] = w2 * dd_dpf
 
     # valve edges
     xs = min(max(xv, -1.0), 1.0)
@@ -1050,7 +1072,7 @@ def dfdt_full(t, y, p, ft):
         ft[k] = 0.0
     c0, c1, c2, c3 = command(t, p)
     x, p1l, p2l = y[L.Y_X], node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
-    u = demand(c0, c1, c2, x, y[L.Y_VDEM], p1l, p2l, p)
+    u = demand(c0, c1, c2, x, y[L.Y_VDEM], y[L.Y_DPF], p1l, p2l, p)
     mode = int(p[L.P_CONTROL_MODE])
     if mode == L.CTRL_POSITION:
         du = (p[L.P_KV] * c1 + p[L.P_K3] * c2 + p[L.P_KACC] * c3) / p[L.P_VALVE_VELOCITY_GAIN]

@@ -30,6 +30,7 @@ STATE_NAMES = (
     "m_in",     # oil mass that entered the actuator's nodes, kg (bookkeeping)
     "m_out",    # oil mass that left them, kg (bookkeeping)
     "vdem",     # velocity demand integrated by the acceleration servo (seed 000 §6.7), m/s
+    "dpf",      # low-passed load force of the dynamic pressure feedback (seed 000 eq. 6.23), N
 )
 N_STATES = len(STATE_NAMES)
 for _i, _n in enumerate(STATE_NAMES):
@@ -49,6 +50,7 @@ Y_PS: int
 Y_M_IN: int
 Y_M_OUT: int
 Y_VDEM: int
+Y_DPF: int
 
 #: Largest number of orifice-profile segments per cushion.
 MAX_SEGMENTS = 40
@@ -114,6 +116,9 @@ _PARAMS = (
     # acceleration servo (seed 000 §6.7, eqs. 6.33-6.34): d(vdem)/dt = a_c + w0^2 (x_c - x)
     # + 2 zeta w0 (k3 v_c - v), with back-calculation of the current limit at aw_rate
     ("w0sq", 1), ("k1d", 1), ("aw_rate", 1),
+    # dynamic pressure feedback (seed 000 eq. 6.23): velocity demand less kdpf (F - dpf), dpf the load
+    # force low-passed with time constant dpf_tau (0: off), i.e. kdpf F tau s / (1 + tau s)
+    ("kdpf", 1), ("dpf_tau", 1),
     ("valve_velocity_gain", 1),     # no-load velocity per unit spool opening (for the loop scaling)
     ("lead_tz", 1), ("lead_tp", 1),
     # command

@@ -200,7 +200,7 @@ class Candidate:
     def modes(self, s: float, stiffness_scale: float = 1.0) -> dict[str, np.ndarray]:
         """Natural frequencies (Hz, ascending) per label with every piston at s from its cap end."""
         pl = self.geometry()
-        q = level_pose(pl, pl.length_neutral - 0.5 * self.leg["stroke"] + s)
+        q = K.level_pose(pl, pl.length_neutral - 0.5 * self.leg["stroke"] + s)
         G = K.pose_jacobian(pl, q)
         k = self.leg_stiffness(s) * stiffness_scale
         Kmat = G.T @ (k * G)
@@ -211,19 +211,7 @@ class Candidate:
     def leg_load(self, length: float) -> float:
         """Mean compressive static load per leg at leg length ``length`` (platform level, centred)."""
         pl = self.geometry()
-        return float(np.mean(K.static_leg_forces(pl, level_pose(pl, length))))
-
-
-def level_pose(pl: Platform, length: float) -> np.ndarray:
-    """Pure-heave pose at which the mean leg length is ``length`` (Newton on the heave)."""
-    qp = np.zeros(6)
-    for _ in range(50):
-        f = float(np.mean(K.inverse(pl, qp))) - length
-        nz = float(np.mean(K.pose_jacobian(pl, qp)[:, 2]))
-        qp[2] -= f / nz
-        if abs(f) < 1e-12:
-            break
-    return qp
+        return float(np.mean(K.static_leg_forces(pl, K.level_pose(pl, length))))
 
 
 def block_modes(Kmat: np.ndarray, M: np.ndarray) -> dict[str, np.ndarray]:
@@ -361,7 +349,7 @@ def identify(platform: Platform, data: ModeData, fit=DEFAULT_FIT, prior_sigma: d
         try:
             _evaluate(cand, ds)
         except InputError:
-            raise
+            raise              # the data's own problem (more modes given than the platform has): say so
         except Exception:  # noqa: BLE001 - a trial geometry the kinematics cannot place: a large residual
             return np.full(len(ds) + len(x), 1e3)
         model = np.array([d.model for d in ds])

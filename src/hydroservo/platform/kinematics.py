@@ -108,6 +108,18 @@ def pose_jacobian(platform: Platform, q) -> np.ndarray:
     return np.hstack([j[:, :3], j[:, 3:] @ euler_rate_matrix(*q[3:])])
 
 
+def level_pose(platform: Platform, length: float) -> np.ndarray:
+    """The pure-heave pose (platform level and centred) at which the mean leg length is ``length``:
+    Newton on the heave with the mean of the legs' dL/dz."""
+    q = np.zeros(6)
+    for _ in range(50):
+        f = float(np.mean(inverse(platform, q))) - length
+        q[2] -= f / float(np.mean(pose_jacobian(platform, q)[:, 2]))
+        if abs(f) < 1e-12:
+            break
+    return q
+
+
 def condition_number(platform: Platform, q) -> float:
     """Singularity measure: 2-norm condition number of J with the rotational columns divided by
     the characteristic length (mean upper-joint radius), so that it is dimensionless.  Grows

@@ -208,20 +208,9 @@ def stiffness_modes(model: PlatformModel, q0=None, stiffness_scale: float = 1.0)
 
 
 def heave_for_leg_position(model: PlatformModel, x: float) -> float:
-    """Heave (m from neutral) at which every leg's piston sits at position ``x`` from its
-    stroke origin (the seed's S, measured from the cap end)."""
-    target = x + model.p[D.PP_LMIN]
-    q = np.zeros(6)
-    for _ in range(50):
-        f = K.inverse(model.platform, q)[0] - target
-        dz = 1e-6
-        q2 = q.copy()
-        q2[2] += dz
-        dfdz = (K.inverse(model.platform, q2)[0] - target - f) / dz
-        q[2] -= f / dfdz
-        if abs(f) < 1e-12:
-            break
-    return float(q[2])
+    """Heave (m from neutral) at which the legs' pistons sit at position ``x`` from their stroke
+    origin (the seed's S, measured from the cap end; the mean over the legs)."""
+    return float(K.level_pose(model.platform, x + float(np.mean(model.p[D.PP_LMIN:D.PP_LMIN + 6])))[2])
 
 
 def mode_table(model: PlatformModel, heaves=None) -> dict:

@@ -1,6 +1,7 @@
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -69,3 +70,34 @@ def ind():
     from hydroservo.design import load_design
 
     return load_design(INDUSTRIAL_STEP_PATH)
+
+
+def channel_time_derivative_fd(ch, t, y, h=1e-7):
+    """Central difference in time of the channel's right-hand side at fixed state: the reference
+    for its explicit time derivative (``channel_model.dfdt_full``)."""
+    from hydroservo.simulation import channel_model as M
+    from hydroservo.simulation import layout as L
+
+    fp, fm = np.empty(L.N_STATES), np.empty(L.N_STATES)
+    M.evaluate(t + h, y, ch.p, fp, fp, False)
+    M.evaluate(t - h, y, ch.p, fm, fm, False)
+    return (fp - fm) / (2 * h)
+
+
+def assert_jacobian_columns(ch, y, columns, t=0.0):
+    """The channel's analytic Jacobian columns ``columns`` at (t, y) against central differences."""
+    from hydroservo.simulation import channel_model as M
+    from hydroservo.simulation import layout as L
+
+    J = np.zeros((L.N_STATES, L.N_STATES))
+    M.jacobian(t, y, ch.p, J)
+    aux = np.empty(L.N_AUX)
+    for k in columns:
+        h = 1e-6 * max(abs(y[k]), 1.0)
+        dp, dm = np.empty(L.N_STATES), np.empty(L.N_STATES)
+        yp, ym = y.copy(), y.copy()
+        yp[k] += h
+        ym[k] -= h
+        M.evaluate(t, yp, ch.p, dp, aux, False)
+        M.evaluate(t, ym, ch.p, dm, aux, False)
+        np.testing.assert_allclose(J[:, k], (dp - dm) / (2 * h), rtol=1e-5, atol=1e-6 * np.max(np.abs(J[:, k])))

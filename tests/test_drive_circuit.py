@@ -17,7 +17,7 @@ from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
 from hydroservo.simulation.run import equilibrium
 
-from conftest import S500_PATH
+from conftest import S500_PATH, assert_jacobian_columns
 
 W0 = 2 * math.pi * 0.95     # §6.7: the notch of Fig. 6.10 at the position loop's w0
 ZETA = 1.15                 # the example's damping (0.5 Hz position bandwidth)
@@ -150,23 +150,10 @@ def test_dynamic_pressure_feedback_jacobian_and_run(design):
     y = equilibrium(ch, 0.3)
     a1, a2 = ch.get("area_cap"), ch.get("area_rod")
     assert y[L.Y_DPF] == pytest.approx(y[L.Y_P1L] * a1 - y[L.Y_P2L] * a2)   # the low-pass holds the static force
-    from hydroservo.simulation import channel_model as M
-
     y2 = y.copy()
     y2[L.Y_DPF] *= 0.9
     y2[L.Y_V] = 0.01
-    J = np.zeros((L.N_STATES, L.N_STATES))
-    M.jacobian(0.0, y2, ch.p, J)
-    aux = np.empty(L.N_AUX)
-    for k in (L.Y_DPF, L.Y_P1L, L.Y_P2L):
-        h = 1e-6 * max(abs(y2[k]), 1.0)
-        dp, dm = np.empty(L.N_STATES), np.empty(L.N_STATES)
-        yp, ym = y2.copy(), y2.copy()
-        yp[k] += h
-        ym[k] -= h
-        M.evaluate(0.0, yp, ch.p, dp, aux, False)
-        M.evaluate(0.0, ym, ch.p, dm, aux, False)
-        np.testing.assert_allclose(J[:, k], (dp - dm) / (2 * h), rtol=1e-5, atol=1e-6 * np.max(np.abs(J[:, k])))
+    assert_jacobian_columns(ch, y2, (L.Y_DPF, L.Y_P1L, L.Y_P2L))
     from hydroservo.simulation.scenarios import simulate
 
     r = simulate(d, "step", {"amplitude": "5 mm"})

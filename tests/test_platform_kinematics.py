@@ -330,3 +330,12 @@ def test_joint_angle_limit_binds(genhex):
     assert math.degrees(t.max()) == pytest.approx(50.0, abs=1e-5)
     lo, hi = genhex.limits("functional")
     assert lo < K.inverse(genhex, q).min() and K.inverse(genhex, q).max() < hi
+
+
+def test_batched_rotations_are_the_single_ones():
+    rng = np.random.default_rng(2)
+    a = rng.normal(0.0, 0.6, (40, 3))
+    R, E = K.rotations(a), K.euler_rate_matrices(a)
+    for i in range(40):
+        np.testing.assert_allclose(R[i], K.rotation(*a[i]), atol=1e-15)
+        np.testing.assert_allclose(E[i], K.euler_rate_matrix(*a[i]), atol=1e-15)

@@ -20,7 +20,7 @@ from hydroservo.simulation.run import SimulationError, equilibrium, run_channel,
 from hydroservo.simulation.scenarios import SCENARIOS, simulate
 from hydroservo.simulation.solver_reference import solve_scipy
 
-from conftest import EXAMPLES, actuator_examples, INDUSTRIAL_STEP_PATH, S500_PATH
+from conftest import EXAMPLES, actuator_examples, channel_time_derivative_fd, INDUSTRIAL_STEP_PATH, S500_PATH
 
 S500 = S500_PATH
 IND = INDUSTRIAL_STEP_PATH
@@ -445,11 +445,7 @@ def test_analytic_dfdt_matches_finite_differences(path, command):
         y[L.Y_HYST] = rng.normal(0, 0.05)
         ft = np.empty(L.N_STATES)
         M.dfdt_full(t, y, ch.p, ft)
-        h = 1e-6
-        fp, fm = np.empty(L.N_STATES), np.empty(L.N_STATES)
-        M.evaluate(t + h, y, ch.p, fp, fp, False)
-        M.evaluate(t - h, y, ch.p, fm, fm, False)
-        fd = (fp - fm) / (2 * h)
+        fd = channel_time_derivative_fd(ch, t, y, h=1e-6)
         scale = np.abs(fd).max() + 1e-300
         assert np.max(np.abs(ft - fd)) / scale < 1e-5
 

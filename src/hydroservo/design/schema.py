@@ -97,6 +97,9 @@ class Supply(Section):
     accumulator_precharge: PressureNN | None = Field(None, description="accumulator gas precharge pressure (gauge)")
     supply_line_volume: Volume = Field(0.0, description="oil volume of the supply line between pump, accumulator and valve")
     anticavitation_valves: bool = Field(True, description="check valves from return into the jack ports, cracking at 0.2 bar (seed 000 §1.3)")
+    pulsation: PressureNN = Field(0.0, description="amplitude of the pump pulsation left at the valve on a constant supply "
+                                                  "(seed 000 §2.1: a pulsation dampener downstream of the pumps removes most of it)")
+    pulsation_frequency: Frequency | None = Field(None, description="frequency of the pump pulsation (pistons x shaft speed)")
 
     @model_validator(mode="after")
     def _pressures(self):
@@ -108,6 +111,11 @@ class Supply(Section):
             # a pressure the jack sees in normal service
             problems.append(("relief_pressure", self.relief_pressure,
                              f"must be at least supply.pressure = {_psi(self.pressure)} (a relief valve opens above the working pressure)"))
+        if self.pulsation > 0 and self.pulsation_frequency is None:
+            problems.append(("pulsation_frequency", None, "is required with a supply pulsation (pistons x shaft speed)"))
+        if self.pulsation > 0 and self.accumulator_gas_volume is not None and self.flow is not None:
+            problems.append(("pulsation", self.pulsation, "applies to a constant supply pressure; the pump-and-accumulator "
+                             "supply node has no pulsation model"))
         if problems:
             raise CrossFieldError(problems)
         return self
@@ -328,8 +336,8 @@ class Servovalve(Section):
     hysteresis: RatioNN = Field(0.0, description="hysteresis, fraction of rated current")
     transition_pressure: Pressure | None = Field(None, description="laminar-turbulent transition pressure of the orifice law (default 0.1 % of supply)")
     threshold: RatioNN = Field(0.0, description="threshold (resolution), fraction of rated current")
-    coil_resistance: q("ohm") | None = None
-    coil_inductance: q("H") | None = None
+    coil_resistance: q("ohm") | None = Field(None, description="torque-motor coil resistance (the L / R lag without current feedback)")
+    coil_inductance: q("H") | None = Field(None, description="torque-motor coil inductance (the L / R lag without current feedback)")
     direct_drive: DirectDrive | None = None
 
     @model_validator(mode="before")
@@ -403,13 +411,22 @@ class Control(Section):
     dynamic_pressure_feedback_frequency: Frequency | None = Field(
         None, description="corner 1 / (2 pi tau) of the dynamic pressure feedback's high-pass (seed 000: well below "
                           "the hydraulic resonance, 1 / (tau w0) << 1)")
-    command_filter_cutoff: Frequency | None = Field(None, description="cut-off of the 5th-order elliptic command filter")
+    current_feedback: bool = Field(
+        True, description="servo amplifier with current feedback (seed 000 §6.7: 'used in the servovalve inner loop to "
+                          "provide stability'): the coil carries the demanded current; false: a voltage amplifier and "
+                          "the coil's L / R lag (servovalve.coil_inductance / coil_resistance)")
+    current_loop_frequency: Frequency | None = Field(
+        None, description="bandwidth of the current loop with current feedback (first-order lag); default: an ideal "
+                          "current source")
     current_limit: Ratio = Field(1.0, description="current amplifier limit as a fraction of rated current")
 
     @model_validator(mode="after")
     def _one_gain(self):
         if self.position_loop_gain is not None and self.spool_per_error is not None:
             raise CrossFieldError([("spool_per_error", self.spool_per_error, "cannot be given together with control.position_loop_gain; give one")])
+        if not self.current_feedback and self.current_loop_frequency is not None:
+            raise CrossFieldError([("current_loop_frequency", self.current_loop_frequency,
+                                    "applies only with control.current_feedback = true")])
         if self.dynamic_pressure_feedback_gain > 0 and self.dynamic_pressure_feedback_frequency is None:
             raise CrossFieldError([("dynamic_pressure_feedback_frequency", None, "is required with a dynamic pressure "
                                     "feedback gain (the corner of its high-pass, seed 000 eq. 6.23)")])
@@ -425,6 +442,18 @@ class Control(Section):
             if given:
                 raise CrossFieldError(given)
         return self
+
+
+class Transducers(Section):
+    """Noise of the loop's transducers (seed 000 §7.1 noise tests): what the controller reads is the
+    true position and port pressures plus a band-limited noise (a multisine of 32 components with
+    random phases, flat in power to ``bandwidth``, drawn from ``seed``); the velocity the loop uses
+    is derived from the position, so it carries the position noise's rate."""
+
+    position_noise: LengthNN = Field(0.0, description="rms noise of the position transducer")
+    pressure_noise: PressureNN = Field(0.0, description="rms noise of each port-pressure transducer (force feedback)")
+    bandwidth: Frequency = Field(200.0, description="upper edge of the noise band (flat in power below it)")
+    seed: int = Field(0, ge=0, description="random seed of the noise (the same seed, the same noise)")
 
 
 class Performance(Section):
@@ -536,6 +565,7 @@ class Design(Section):
     servovalve: Servovalve
     load: Load
     control: Control = Control()
+    transducers: Transducers = Transducers()
     performance: Performance = Performance()
     requirements: Requirements = Requirements()
     safety: Safety | None = None

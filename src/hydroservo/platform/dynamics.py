@@ -27,7 +27,7 @@ from hydroservo.platform import dynamics_model as DM
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.geometry import Platform
 from hydroservo.simulation import layout as CL
-from hydroservo.simulation.channel import Channel
+from hydroservo.simulation.channel import Channel, put_noise
 from hydroservo.simulation.run import equilibrium as channel_equilibrium
 from hydroservo.simulation.run import newton_polish
 from hydroservo.simulation.run import tolerances as channel_tolerances
@@ -181,6 +181,9 @@ class PlatformModel:
                          f"{sc.friction:.3g} relative, transducer zero {sc.length * 1e3:.3g} mm (1 sigma)")
         else:
             leg_bias = np.zeros(D.N_LEGS)
+        for i, ch in enumerate(channels):   # each leg's transducers their own noise (seed + leg index)
+            tr = platform.actuators[i].transducers
+            put_noise(ch.p, tr, tr.seed + i)
         size = D.HEADER_SIZE + D.N_LEGS * D.CHAN_SIZE + max(table_rows, 0) * D.TABLE_COLS
         p = np.zeros(size)
         p[D.PP_BASE:D.PP_BASE + 18] = platform.base.ravel()
@@ -419,7 +422,7 @@ class PlatformModel:
 def _hyd_scale(ch: Channel, hyd, ps):
     s = {CL.Y_P1: ps, CL.Y_P2: ps, CL.Y_P1L: ps, CL.Y_P2L: ps, CL.Y_XV: 1.0, CL.Y_VV: ch.get("valve_wn"),
          CL.Y_Z: 1e-5, CL.Y_LEAD: 1.0, CL.Y_HYST: 1.0, CL.Y_PS: ps, CL.Y_VDEM: 0.01 * ch.get("valve_velocity_gain"),
-         CL.Y_DPF: ps * ch.get("area_cap")}
+         CL.Y_DPF: ps * ch.get("area_cap"), CL.Y_COIL: 1.0}
     return np.array([s[int(k)] for k in hyd])
 
 
@@ -428,7 +431,8 @@ def _hyd_rate_scale(ch: Channel, hyd, ps):
     s = {CL.Y_P1: ps * 1e3, CL.Y_P2: ps * 1e3, CL.Y_P1L: ps * 1e3, CL.Y_P2L: ps * 1e3, CL.Y_XV: wn,
          CL.Y_VV: wn * wn, CL.Y_Z: 1.0, CL.Y_LEAD: 1e3, CL.Y_HYST: 1e3, CL.Y_PS: ps * 1e3,
          CL.Y_VDEM: 1e-3 * ch.get("valve_velocity_gain") * ch.get("w0sq"),
-         CL.Y_DPF: ps * ch.get("area_cap") / max(ch.get("dpf_tau"), 1e-3)}
+         CL.Y_DPF: ps * ch.get("area_cap") / max(ch.get("dpf_tau"), 1e-3),
+         CL.Y_COIL: 1.0 / max(ch.get("coil_tau"), 1e-3)}
     return np.array([s[int(k)] for k in hyd])
 
 
@@ -495,19 +499,15 @@ class PlatformResult:
         axes, rad/s) at a platform-frame point: what an accelerometer / rate-gyro triad there
         measures.  a_p = a + alpha x r + w x (w x r), f = R^T (a_p - g)."""
         point = np.asarray(point, float)
-        n = self.n_valid
-        f = np.empty((n, 3))
-        wb = np.empty((n, 3))
         g = np.array([0.0, 0.0, -self.model.platform.gravity])
         q, qd = self.pose(), self.pose_rate()
         a, al = self.origin_acceleration(), self.angular_acceleration()
-        for k in range(n):
-            R = K.rotation(*q[k, 3:])
-            w = K.euler_rate_matrix(*q[k, 3:]) @ qd[k, 3:]
-            r = R @ point
-            ap = a[k] + np.cross(al[k], r) + np.cross(w, np.cross(w, r))
-            f[k] = R.T @ (ap - g)
-            wb[k] = R.T @ w
+        R = K.rotations(q[:, 3:])
+        w = np.einsum("nij,nj->ni", K.euler_rate_matrices(q[:, 3:]), qd[:, 3:])
+        r = R @ point
+        ap = a + np.cross(al, r) + np.cross(w, np.cross(w, r))
+        f = np.einsum("nji,nj->ni", R, ap - g)   # R^T (a_p - g)
+        wb = np.einsum("nji,nj->ni", R, w)
         return f, wb
 
     def to_frame(self):

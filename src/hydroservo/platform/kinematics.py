@@ -61,6 +61,26 @@ def euler_rate_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
 
 
+def rotations(angles) -> np.ndarray:
+    """:func:`rotation` of each row of ``angles`` (n, 3) [roll, pitch, yaw]: shape (n, 3, 3)."""
+    a = np.asarray(angles, float)
+    cr, sr, cp, sp, cy, sy = np.cos(a[:, 0]), np.sin(a[:, 0]), np.cos(a[:, 1]), np.sin(a[:, 1]), np.cos(a[:, 2]), np.sin(a[:, 2])
+    return np.stack([
+        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], axis=-1),
+        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], axis=-1),
+        np.stack([-sp, cp * sr, cp * cr], axis=-1),
+    ], axis=-2)
+
+
+def euler_rate_matrices(angles) -> np.ndarray:
+    """:func:`euler_rate_matrix` of each row of ``angles`` (n, 3): shape (n, 3, 3)."""
+    a = np.asarray(angles, float)
+    cp, sp, cy, sy = np.cos(a[:, 1]), np.sin(a[:, 1]), np.cos(a[:, 2]), np.sin(a[:, 2])
+    z, o = np.zeros_like(cp), np.ones_like(cp)
+    return np.stack([np.stack([cy * cp, -sy, z], axis=-1), np.stack([sy * cp, cy, z], axis=-1),
+                     np.stack([-sp, z, o], axis=-1)], axis=-2)
+
+
 def _pose(q) -> np.ndarray:
     q = np.asarray(q, float)
     if q.shape != (6,) or not np.all(np.isfinite(q)):

@@ -308,6 +308,9 @@ class Channel:
             put("supply_line_volume", max(sup.supply_line_volume, floor))
         else:
             put("supply_mode", 0)
+            if sup.pulsation > 0:
+                put("pulse_amp", sup.pulsation)
+                put("pulse_w", 2.0 * math.pi * sup.pulsation_frequency)
 
         # controller (seed 000 §6.7)
         ctl = design.control
@@ -328,6 +331,8 @@ class Channel:
         if ctl.dynamic_pressure_feedback_gain > 0:
             put("kdpf", ctl.dynamic_pressure_feedback_gain)
             put("dpf_tau", 1.0 / (2.0 * math.pi * ctl.dynamic_pressure_feedback_frequency))
+        put("coil_tau", coil_time_constant(design))
+        put_noise(p, design.transducers, design.transducers.seed)
         if ctl.lead_zero_frequency and ctl.lead_pole_frequency:
             put("lead_tz", 1.0 / (2.0 * math.pi * ctl.lead_zero_frequency))
             put("lead_tp", 1.0 / (2.0 * math.pi * ctl.lead_pole_frequency))
@@ -377,6 +382,8 @@ class Channel:
             idx.append(L.Y_VDEM)
         if self.get("dpf_tau") > 0.0:
             idx.append(L.Y_DPF)
+        if self.get("coil_tau") > 0.0:
+            idx.append(L.Y_COIL)
         if bookkeeping:
             idx += [L.Y_M_IN, L.Y_M_OUT]
         return np.array(sorted(idx), dtype=int)
@@ -497,6 +504,50 @@ def _metering_area(design: Design, x: Derived, port_area: float, p: np.ndarray, 
             return 0.0
         return out["safety.metering_orifice_area"]
     return 0.01 * port_area
+
+
+def put_noise(p: np.ndarray, tr, seed: int) -> None:
+    """Write the transducer noise of ``tr`` (a design's ``transducers`` section) into the parameter
+    vector ``p``: for the position and each port pressure a multisine of ``MAX_NOISE`` components,
+    one frequency drawn uniformly in each of as many equal slices of (0, bandwidth] and a uniform
+    random phase, each of amplitude sigma sqrt(2 / n), so that the rms is sigma exactly and the
+    power spectrum flat to the bandwidth (a random-phase multisine; Pintelon & Schoukens, System
+    Identification, 2012, §2.2).  ``seed`` draws the frequencies and phases (a platform gives each
+    leg its own)."""
+    n = L.MAX_NOISE
+    if tr.position_noise <= 0 and tr.pressure_noise <= 0:
+        p[L.P_NOISE_N] = 0
+        return
+    rng = np.random.default_rng(seed)
+    w_slice = 2.0 * math.pi * tr.bandwidth / n
+    for off, sigma in ((L.P_NOISE_X, tr.position_noise), (L.P_NOISE_P1, tr.pressure_noise),
+                       (L.P_NOISE_P2, tr.pressure_noise)):
+        w = (np.arange(n) + rng.uniform(size=n)) * w_slice
+        rows = np.column_stack([np.full(n, sigma * math.sqrt(2.0 / n)), w, rng.uniform(0.0, 2.0 * math.pi, n)])
+        p[off:off + 3 * n] = rows.ravel()
+    p[L.P_NOISE_N] = n
+
+
+def coil_time_constant(design: Design) -> float:
+    """Time constant (s) of the torque-motor coil current behind the servo amplifier.
+
+    Seed 000 §6.7: current feedback is "used in the servovalve inner loop to provide stability";
+    §2.3.5 reports its effect on one jack and on the six-jack platform.  With current feedback
+    the amplifier forces the demanded current through the coil: 0 (an ideal current source) or,
+    with ``control.current_loop_frequency`` f_c, the first-order lag 1 / (2 pi f_c) of the closed
+    current loop.  Without it (``control.current_feedback = false``) a voltage amplifier drives
+    the coil, whose current lags the voltage by L / R (servovalve.coil_inductance and
+    coil_resistance, Table 5.1: 20 H and 285 ohm for the Pegasus 1282, 70 ms).  Assumptions: the
+    amplifier's own bandwidth and output resistance and the armature's back-EMF are neglected
+    (a two-stage valve's armature moves microns); the current limit acts on the demand."""
+    ctl, sv = design.control, design.servovalve
+    if ctl.current_feedback:
+        return 0.0 if ctl.current_loop_frequency is None else 1.0 / (2.0 * math.pi * ctl.current_loop_frequency)
+    missing = [f for f in ("coil_inductance", "coil_resistance") if getattr(sv, f) is None]
+    if missing:
+        raise InputError(f"servovalve.{missing[0]}", None,
+                         "is required with control.current_feedback = false (the coil's L / R lag behind a voltage amplifier)")
+    return sv.coil_inductance / sv.coil_resistance
 
 
 def _lowest_natural_frequency(design: Design, x: Derived) -> float:

@@ -211,6 +211,45 @@ def command(t, p):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def multisine(t, p, off, n):
+    """Value and first two time derivatives of sum_k a_k cos(w_k t + phi_k), the rows (a, w, phi)
+    stored in p from ``off``: the transducer noise (a deterministic function of time, so that the
+    adaptive solver sees a smooth right-hand side and its slopes are exact)."""
+    v = dv = ddv = 0.0
+    for k in range(n):
+        a, w, ph = p[off + 3 * k], p[off + 3 * k + 1], p[off + 3 * k + 2]
+        c, s = math.cos(w * t + ph), math.sin(w * t + ph)
+        v += a * c
+        dv -= a * w * s
+        ddv -= a * w * w * c
+    return v, dv, ddv
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def measured(t, x, v, p1l, p2l, p):
+    """What the controller reads: the position transducer (and the velocity derived from it) and the
+    two port-pressure transducers, each with its noise (none: the true values)."""
+    n = int(p[L.P_NOISE_N])
+    if n <= 0:
+        return x, v, p1l, p2l
+    nx, nxd, _ = multisine(t, p, L.P_NOISE_X, n)
+    n1 = multisine(t, p, L.P_NOISE_P1, n)[0]
+    n2 = multisine(t, p, L.P_NOISE_P2, n)[0]
+    return x + nx, v + nxd, p1l + n1, p2l + n2
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def supply_ripple(t, p):
+    """Pump pulsation left at the valve on a constant supply (seed 000 §2.1: 'a hydraulic pulsation
+    dampener downstream of the pumps removes pump pulsations'): its pressure and rate."""
+    a = p[L.P_PULSE_AMP]
+    if a == 0.0:
+        return 0.0, 0.0
+    w = p[L.P_PULSE_W]
+    return a * math.sin(w * t), a * w * math.cos(w * t)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def demand(cmd0, cmd1, cmd2, x, vdem, dpf, p1l, p2l, p):
     """The controller's valve demand (seed 000 §6.7) as a fraction of rated current, scaled by
     the valve's no-load velocity gain.  Position loop: K_v (x_c - x) with velocity (K3) and
@@ -324,7 +363,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     p1, p2 = node_pressure(y[L.Y_P1], p), node_pressure(y[L.Y_P2], p)
     p1l, p2l = node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
     xv, vv = y[L.Y_XV], y[L.Y_VV]
-    ps = y[L.Y_PS] if p[L.P_SUPPLY_MODE] > 0.5 else p[L.P_SUPPLY_PRESSURE]
+    ps = y[L.Y_PS] if p[L.P_SUPPLY_MODE] > 0.5 else p[L.P_SUPPLY_PRESSURE] + supply_ripple(t, p)[0]
     pr = p[L.P_RETURN_PRESSURE]
     dpt = p[L.P_DP_TRANSITION]
     band = p[L.P_SMOOTH_BAND]
@@ -334,13 +373,14 @@ def evaluate(t, y, p, dydt, aux, want_aux):
 
     # --- command and controller (seed 000 §6.7) --------------------------------
     cmd0, cmd1, cmd2, _ = command(t, p)
-    u = demand(cmd0, cmd1, cmd2, x, y[L.Y_VDEM], y[L.Y_DPF], p1l, p2l, p)
+    xm, vm, p1m, p2m = measured(t, x, v, p1l, p2l, p)
+    u = demand(cmd0, cmd1, cmd2, xm, y[L.Y_VDEM], y[L.Y_DPF], p1m, p2m, p)
     if p[L.P_DPF_TAU] > 0.0:
-        ddpf = (p1l * a1 - p2l * a2 - y[L.Y_DPF]) / p[L.P_DPF_TAU]
+        ddpf = (p1m * a1 - p2m * a2 - y[L.Y_DPF]) / p[L.P_DPF_TAU]
     else:
         ddpf = 0.0
     if int(p[L.P_CONTROL_MODE]) == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:
-        dvdem = velocity_demand_rate(cmd0, cmd1, cmd2, x, v, u, p)
+        dvdem = velocity_demand_rate(cmd0, cmd1, cmd2, xm, vm, u, p)
     else:
         dvdem = 0.0
     tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
@@ -356,6 +396,15 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     failed = t >= p[L.P_PF_TIME]
     if failed:
         i_frac = p[L.P_PF_BIAS]  # no current: the spool sits at its mechanical bias
+    # the torque-motor coil (seed 000 Table 5.1: 285 ohm, 20 H): with current feedback (§6.7 "used in
+    # the servovalve inner loop") the coil current is the demand; without it a voltage amplifier
+    # drives the coil's L / R lag.  coil_tau = 0: the ideal current source.
+    tc = p[L.P_COIL_TAU]
+    if tc > 0.0:
+        dcoil = (i_frac - y[L.Y_COIL]) / tc
+        i_frac = y[L.Y_COIL]
+    else:
+        dcoil = 0.0
 
     # --- servovalve: hysteresis / threshold, spool dynamics ------------------------
     # Both are reversal effects: hysteresis is the width of the flow-current loop, threshold
@@ -501,6 +550,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     dydt[L.Y_LEAD] = dlead
     dydt[L.Y_VDEM] = dvdem
     dydt[L.Y_DPF] = ddpf
+    dydt[L.Y_COIL] = dcoil
     dydt[L.Y_HYST] = dhyst
     dydt[L.Y_PS] = dps
     dydt[L.Y_M_IN] = m_in
@@ -709,7 +759,7 @@ def _jacobian_at_pressures(t, y, p, J):
     p1l, p2l = node_pressure(y[P1L], p), node_pressure(y[P2L], p)
     xv = y[XV]
     dyn_supply = p[L.P_SUPPLY_MODE] > 0.5
-    ps = y[PS] if dyn_supply else p[L.P_SUPPLY_PRESSURE]
+    ps = y[PS] if dyn_supply else p[L.P_SUPPLY_PRESSURE] + supply_ripple(t, p)[0]
     pr = p[L.P_RETURN_PRESSURE]
     dpt = p[L.P_DP_TRANSITION]
     band = p[L.P_SMOOTH_BAND]
@@ -720,7 +770,8 @@ def _jacobian_at_pressures(t, y, p, J):
     # controller: u(x, vdem, p1l, p2l), the acceleration servo's integrator, lead, current limit
     du_x = du_p1l = du_p2l = du_vdem = du_dpf = 0.0
     cmd0, cmd1, cmd2, _ = command(t, p)
-    u = demand(cmd0, cmd1, cmd2, x, y[VDEM], y[DPF], p1l, p2l, p)
+    xm, _, p1m, p2m = measured(t, x, 0.0, p1l, p2l, p)   # the noise is additive: the slopes are the true ones
+    u = demand(cmd0, cmd1, cmd2, xm, y[VDEM], y[DPF], p1m, p2m, p)
     tau_d = p[L.P_DPF_TAU]
     if tau_d > 0.0:
         J[DPF, P1L] = a1 / tau_d
@@ -772,6 +823,21 @@ def _jacobian_at_pressures(t, y, p, J):
     di_x, di_p1l, di_p2l, di_lead = di * duo_u * du_x, di * duo_u * du_p1l, di * duo_u * du_p2l, di * duo_lead
     di_vdem = di * duo_u * du_vdem
     di_dpf = di * duo_u * du_dpf
+    tc = p[L.P_COIL_TAU]
+    if tc > 0.0:  # the coil's lag: its row takes the demand's partials, the play and spool see the coil
+        COIL = L.Y_COIL
+        J[COIL, X] = di_x / tc
+        J[COIL, P1L] = di_p1l / tc
+        J[COIL, P2L] = di_p2l / tc
+        J[COIL, LEAD] = di_lead / tc
+        J[COIL, VDEM] = di_vdem / tc
+        J[COIL, DPF] = di_dpf / tc
+        J[COIL, COIL] = -1.0 / tc
+        i_frac = y[COIL]
+        di_x = di_p1l = di_p2l = di_lead = di_vdem = di_dpf = 0.0
+        di_coil = 1.0
+    else:
+        di_coil = 0.0
 
     hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
     hyst = y[HYST]
@@ -785,12 +851,13 @@ def _jacobian_at_pressures(t, y, p, J):
         J[HYST, LEAD] = rate * dz_e * di_lead
         J[HYST, VDEM] = rate * dz_e * di_vdem
         J[HYST, DPF] = rate * dz_e * di_dpf
+        J[HYST, L.Y_COIL] = rate * dz_e * di_coil
         J[HYST, HYST] = -rate * dz_e
-        dd_x = dd_p1l = dd_p2l = dd_lead = dd_vdem = dd_dpf = 0.0
+        dd_x = dd_p1l = dd_p2l = dd_lead = dd_vdem = dd_dpf = dd_coil = 0.0
         dd_hyst = 1.0
     else:
         dd_x, dd_p1l, dd_p2l, dd_lead, dd_hyst, dd_vdem = di_x, di_p1l, di_p2l, di_lead, 0.0, di_vdem
-        dd_dpf = di_dpf
+        dd_dpf, dd_coil = di_dpf, di_coil
     dzone = 0.0 if failed else 1.0
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
     J[XV, VV] = 1.0
@@ -804,6 +871,7 @@ def _jacobian_at_pressures(t, y, p, J):
     J[VV, HYST] = w2 * dd_hyst
     J[VV, VDEM] = w2 * dd_vdem
     J[VV, DPF] = w2 * dd_dpf
+    J[VV, L.Y_COIL] = w2 * dd_coil
 
     # valve edges
     xs = min(max(xv, -1.0), 1.0)
@@ -844,8 +912,11 @@ def _jacobian_at_pressures(t, y, p, J):
     qb_p2l = -g_pb - g_bt
     qa_xv = qpa_xv - qat_xv
     qb_xv = qpb_xv - qbt_xv
-    qa_ps = g_pa if dyn_supply else 0.0
-    qb_ps = g_pb if dyn_supply else 0.0
+    # the supply pressure's partials: the supply node's column, and with a constant supply (no such
+    # state) the response to its ripple when dfdt_full asks for it
+    ps_col = dyn_supply or p[L.P_PS_COLUMN] > 0.5
+    qa_ps = g_pa if ps_col else 0.0
+    qb_ps = g_pb if ps_col else 0.0
     # power failure: solenoid (supply -> rod port) and metering orifice (cap port -> return)
     q_sol = q_meter = g_sol = g_meter = 0.0
     if failed:
@@ -856,7 +927,7 @@ def _jacobian_at_pressures(t, y, p, J):
         g_meter = _d_orifice_dp(p[L.P_METER_COEF], p1l - pr, dpt)
         qa_p1l -= g_meter
         qb_p2l -= g_sol
-        if dyn_supply:
+        if ps_col:
             qb_ps += g_sol
 
     # cushion passages
@@ -1028,7 +1099,7 @@ def _jacobian_at_pressures(t, y, p, J):
     J[MIN, P2] = -qc2_d * (r2 - r2l) + q_c2 * r2 / beta0 - li * (r2 - r1) + q_int * r2 / beta0
     J[MIN, XV] = r1l * qpa_xv + r2l * qpb_xv
     J[MIN, X] = qc1_x * (r1 - r1l) + qc2_x * (r2 - r2l)
-    J[MIN, PS] = r1l * (g_pa if dyn_supply else 0.0) + r2l * ((g_pb + g_sol) if dyn_supply else 0.0)
+    J[MIN, PS] = r1l * qa_ps + r2l * qb_ps
     # m_out = r1l (q_at + q_meter + q_rel1) + r2l (q_bt + q_rel2) + r1 q_e1 + r2 q_e2
     J[MOUT, P1L] = r1l / beta0 * (q_at + q_meter + q_rel1) + r1l * (g_at + g_meter + rel1_p)
     J[MOUT, P2L] = r2l / beta0 * (q_bt + q_rel2) + r2l * (g_bt + rel2_p)
@@ -1072,17 +1143,29 @@ def dfdt_full(t, y, p, ft):
         ft[k] = 0.0
     c0, c1, c2, c3 = command(t, p)
     x, p1l, p2l = y[L.Y_X], node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
-    u = demand(c0, c1, c2, x, y[L.Y_VDEM], y[L.Y_DPF], p1l, p2l, p)
+    xm, _, p1m, p2m = measured(t, x, 0.0, p1l, p2l, p)
+    u = demand(c0, c1, c2, xm, y[L.Y_VDEM], y[L.Y_DPF], p1m, p2m, p)
     mode = int(p[L.P_CONTROL_MODE])
+    vg = p[L.P_VALVE_VELOCITY_GAIN]
+    # the transducer noise's rates: position (and the velocity derived from it), the two pressures
+    nxd = nxdd = dfm = 0.0
+    nn = int(p[L.P_NOISE_N])
+    if nn > 0 and (mode == L.CTRL_POSITION or mode == L.CTRL_ACCEL):
+        _, nxd, nxdd = multisine(t, p, L.P_NOISE_X, nn)
+        dfm = (multisine(t, p, L.P_NOISE_P1, nn)[1] * p[L.P_AREA_CAP]
+               - multisine(t, p, L.P_NOISE_P2, nn)[1] * p[L.P_AREA_ROD])   # measured force's rate
+        if p[L.P_DPF_TAU] > 0.0:
+            ft[L.Y_DPF] = dfm / p[L.P_DPF_TAU]
+    kf = p[L.P_KFORCE] - (p[L.P_KDPF] if p[L.P_DPF_TAU] > 0.0 else 0.0)
     if mode == L.CTRL_POSITION:
-        du = (p[L.P_KV] * c1 + p[L.P_K3] * c2 + p[L.P_KACC] * c3) / p[L.P_VALVE_VELOCITY_GAIN]
+        du = (p[L.P_KV] * (c1 - nxd) + p[L.P_K3] * c2 + p[L.P_KACC] * c3 + kf * dfm) / vg
     elif mode == L.CTRL_ACCEL:
-        du = p[L.P_KACC] * c3 / p[L.P_VALVE_VELOCITY_GAIN]
+        du = (p[L.P_KACC] * c3 + kf * dfm) / vg
         if t < p[L.P_PF_TIME]:
             imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
             sat = 1.0 if -imax_u < u < imax_u else 0.0
-            ft[L.Y_VDEM] = (c3 + p[L.P_W0SQ] * c1 + p[L.P_K1D] * p[L.P_K3] * c2
-                            + p[L.P_AW_RATE] * p[L.P_VALVE_VELOCITY_GAIN] * (sat - 1.0) * du)
+            ft[L.Y_VDEM] = (c3 + p[L.P_W0SQ] * (c1 - nxd) + p[L.P_K1D] * (p[L.P_K3] * c2 - nxdd)
+                            + p[L.P_AW_RATE] * vg * (sat - 1.0) * du)
     else:
         du = c1
     mass = p[L.P_MASS]
@@ -1090,6 +1173,18 @@ def dfdt_full(t, y, p, ft):
         dt = 1.4901161193847656e-08 * max(abs(t), 1.0)
         ft[L.Y_V] = (table_lookup(t + dt, p, L.P_N_FORCE_TABLE, L.P_FORCE_TABLE_T, L.P_FORCE_TABLE_F)
                      - table_lookup(t, p, L.P_N_FORCE_TABLE, L.P_FORCE_TABLE_T, L.P_FORCE_TABLE_F)) / (dt * mass)
+    if p[L.P_PULSE_AMP] != 0.0 and p[L.P_SUPPLY_MODE] < 0.5:
+        # the supply ripple: every row's partial with respect to the supply pressure times its rate
+        n = L.N_STATES
+        jf = p[L.P_J_FULL:L.P_J_FULL + n * n].reshape((n, n))
+        jf[:, :] = 0.0
+        p[L.P_PS_COLUMN] = 1.0
+        jacobian(t, y, p, jf)
+        p[L.P_PS_COLUMN] = 0.0
+        dps = supply_ripple(t, p)[1]
+        for k in range(n):
+            ft[k] += jf[k, L.Y_PS] * dps
+        ft[L.Y_PS] = 0.0
     if t >= p[L.P_PF_TIME]:
         return  # no current: the command no longer reaches the valve
     tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
@@ -1102,6 +1197,9 @@ def dfdt_full(t, y, p, ft):
     imax = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
     if not (-imax < u_out < imax):
         return  # current limited
+    if p[L.P_COIL_TAU] > 0.0:
+        ft[L.Y_COIL] = duo / p[L.P_COIL_TAU]
+        return  # the coil's lag: the play and spool see its state, not the demand
     hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
     if hw > 0.0:
         ft[L.Y_HYST] = p[L.P_HYST_RATE] * d_play_rate(u_out - y[L.Y_HYST], hw) * duo

@@ -31,6 +31,7 @@ STATE_NAMES = (
     "m_out",    # oil mass that left them, kg (bookkeeping)
     "vdem",     # velocity demand integrated by the acceleration servo (seed 000 §6.7), m/s
     "dpf",      # low-passed load force of the dynamic pressure feedback (seed 000 eq. 6.23), N
+    "coil",     # torque-motor coil current, fraction of rated current (seed 000 §2.3.5, §6.7; Table 5.1 coil)
 )
 N_STATES = len(STATE_NAMES)
 for _i, _n in enumerate(STATE_NAMES):
@@ -51,11 +52,14 @@ Y_M_IN: int
 Y_M_OUT: int
 Y_VDEM: int
 Y_DPF: int
+Y_COIL: int
 
 #: Largest number of orifice-profile segments per cushion.
 MAX_SEGMENTS = 40
 #: Largest number of rows of a command or force time series.
 MAX_TABLE = 4000
+#: Largest number of sine components of a transducer-noise signal.
+MAX_NOISE = 32
 
 # --- parameter vector -----------------------------------------------------------
 # (name, length).  Lengths > 1 are arrays stored inline.
@@ -119,6 +123,16 @@ _PARAMS = (
     # dynamic pressure feedback (seed 000 eq. 6.23): velocity demand less kdpf (F - dpf), dpf the load
     # force low-passed with time constant dpf_tau (0: off), i.e. kdpf F tau s / (1 + tau s)
     ("kdpf", 1), ("dpf_tau", 1),
+    # servo amplifier and torque-motor coil: the coil current lags the amplifier's demand with time
+    # constant coil_tau (0: an ideal current source, the current feedback of seed 000 §6.7; L / R with
+    # a voltage amplifier, no current feedback; 1 / w_c for a current loop of finite bandwidth w_c)
+    ("coil_tau", 1),
+    # noise sources (seed 000 §7.1 noise tests): position and port-pressure transducer noise, each a
+    # multisine sum a_k cos(w_k t + phi_k) of noise_n components stored as (a, w, phi) rows, in what
+    # the controller reads; supply pulsation pulse_amp sin(pulse_w t) on a constant supply pressure
+    ("noise_n", 1), ("noise_x", 3 * MAX_NOISE), ("noise_p1", 3 * MAX_NOISE), ("noise_p2", 3 * MAX_NOISE),
+    ("pulse_amp", 1), ("pulse_w", 1),
+    ("ps_column", 1),               # 1 while df/dt asks the Jacobian for the supply pressure's column (the ripple)
     ("valve_velocity_gain", 1),     # no-load velocity per unit spool opening (for the loop scaling)
     ("lead_tz", 1), ("lead_tp", 1),
     # command

@@ -123,6 +123,12 @@ def test_suite_quick_results(model):
     assert lat["total"] == pytest.approx(lat["servo_latency"] + lat["command_chain"]["total"])
     assert 0.0 < lat["step_delay_5pct"] < lat["step_delay_50pct"] < 0.1
     assert res["latency"].passed is (lat["total"] <= 0.150)
+    # seed 000 Fig. 7.20: the impulse response's hardware delay, "approximately 68 msec", measured with
+    # the 10 Hz elliptic filter in circuit; simulated with the filter, within the 15 % target
+    assert lat["filtered_impulse_delay_5pct"] == pytest.approx(0.068, rel=0.15)
+    # the filter delays the step by about its group delay at DC (a low-pass's delay to 50 %)
+    assert lat["filtered_step_delay_50pct"] - lat["step_delay_50pct"] == pytest.approx(
+        lat["command_chain"]["command_filter"], rel=0.15)
     # the acceleration servo integrates the error: the valve's play delays a small step but cannot
     # stop it; the integrator needs about (w/2) v_gain / (w0^2 e) to cross the play, so the time to 63 %
     # is longer for the smaller step and, for the 0.1 mm step, of that order
@@ -164,3 +170,19 @@ def test_cli_platform_test_json_contract(tmp_path):
 def test_every_documented_test_is_registered():
     assert set(TESTS) == {"excursion", "describing-function", "noise", "turnaround-bump", "hysteresis", "threshold",
                           "latency", "leg-balance", "omct", "envelope", "requirements"}
+
+
+def test_command_filter_response_is_the_closed_form():
+    """acceptance.runs.filtered_command on a first-order lag 1 / (1 + tau s): a unit step at 0.1 s
+    gives 1 - exp(-(t - 0.1) / tau), a ramp t - tau (1 - exp(-t / tau))."""
+    from hydroservo.acceptance.runs import filtered_command
+
+    tau = 0.02
+    t = np.union1d(np.linspace(0.0, 0.3, 301), [0.1 - 1e-9, 0.1])
+    step = np.where(t >= 0.1, 1.0, 0.0)
+    y = filtered_command(t, step, ([1.0], [tau, 1.0]))
+    exact = np.where(t >= 0.1, 1.0 - np.exp(-(t - 0.1) / tau), 0.0)
+    assert np.max(np.abs(y - exact)) < 1e-3
+    ramp = filtered_command(t, t, ([1.0], [tau, 1.0]))
+    assert np.max(np.abs(ramp - (t - tau * (1.0 - np.exp(-t / tau))))) < 1e-6
+

@@ -126,11 +126,14 @@ def step_run(model: PlatformModel, axis: int, amplitude: float, duration: float,
 
 
 def acceleration_profile_run(model: PlatformModel, axis: int, edges, levels, duration: float, rate: float = 2000.0,
-                             rtol: float = 1e-7) -> PlatformResult:
+                             rtol: float = 1e-7, command_filter=None) -> PlatformResult:
     """A piecewise-constant commanded acceleration of one axis: ``levels[k]`` from ``edges[k]``
     (zero before the first edge), with the velocity and position integrated exactly; the
     edges are solver stops.  Steps (response time, transport delay) and pulses / doublets
-    (impulse response) are special cases."""
+    (impulse response) are special cases.  ``command_filter`` (b, a), an analog filter in
+    descending powers of s: the position, velocity and acceleration commands each pass it, as
+    the seed's analog computer outputs pass their elliptic filters (seed 000 §6.7); the filter
+    is linear, so the three stay each other's derivatives."""
     edges = np.asarray(edges, float)
     levels = np.asarray(levels, float)
     m = model.copy()
@@ -146,13 +149,29 @@ def acceleration_profile_run(model: PlatformModel, axis: int, edges, levels, dur
         acc += np.where(t >= e, da, 0.0)
         vel += da * tau
         pos += 0.5 * da * tau**2
+    stops = [float(e) for e in edges if 0.0 < e < duration]
+    if command_filter is not None:
+        pos, vel, acc = (filtered_command(t, c, command_filter) for c in (pos, vel, acc))
+        stops = []   # the filtered command is smooth
     pose, rate6, acc6 = np.zeros((len(t), 6)), np.zeros((len(t), 6)), np.zeros((len(t), 6))
     pose[:, axis], rate6[:, axis], acc6[:, axis] = pos, vel, acc
     m.table(t, pose, rate6, acc6)
     y0 = m.equilibrium()
     t_out = np.linspace(0.0, duration, int(round(duration * rate)) + 1)
-    stops = [float(e) for e in edges if 0.0 < e < duration]
     return run_platform(m, y0, duration, t_out, rtol=rtol, tstops=stops, scenario="acceleration-profile")
+
+
+def filtered_command(t: np.ndarray, u: np.ndarray, command_filter) -> np.ndarray:
+    """Response of the analog filter (b, a), at rest before t[0], to the signal u sampled at the
+    non-decreasing times t (a repeated time is a jump): scipy.signal.lsim on a uniform 20 us grid
+    (exact for an input linear between its samples, so a jump is spread over 20 us), read back at t."""
+    from scipy import signal
+
+    b, a = command_filter
+    n = int(math.ceil((t[-1] - t[0]) / 2e-5)) + 1
+    tu = np.linspace(t[0], t[-1], n)
+    y = signal.lsim(signal.lti(b, a), np.interp(tu, t, u), tu - t[0])[1]
+    return np.interp(t, tu, y)
 
 
 def acceleration_step_run(model: PlatformModel, axis: int, acceleration: float, duration: float, t0: float = 0.05,

@@ -300,6 +300,15 @@ def _chain_latency(ctx: Context) -> dict:
     return drive_latency(platform_cueing(ctx.model.platform))
 
 
+def _command_filter(ctx: Context):
+    """(b, a) of the platform's command filter ([cueing.drive], docs/cueing.md), None without one."""
+    from hydroservo.cueing.drive import command_filter
+    from hydroservo.platform.cue import platform_cueing
+
+    drive = platform_cueing(ctx.model.platform).drive
+    return command_filter(drive) if drive.filter == "elliptic" else None
+
+
 @acceptance_test("latency")
 def latency(ctx: Context) -> TestResult:
     """Transport delay of the servo: time from a heave acceleration-command step to 5 % and 50 %
@@ -317,14 +326,27 @@ def latency(ctx: Context) -> TestResult:
     tp = rp.t[:rp.n_valid]
     d_imp = S.impulse_delay(tp, rp.origin_acceleration()[:, 2], 0.05, 0.05)
     chain = _chain_latency(ctx)
+    # the same step and pulse with the command filter in circuit, as the seed measured its hardware
+    # (§7.1: the 10 Hz elliptic filter on the computer outputs)
+    filt = _command_filter(ctx)
+    if filt is not None:
+        rf = R.acceleration_profile_run(ctx.model, 2, [0.05], [0.05 * G0], 0.35, command_filter=filt)
+        d50_f = S.step_delay(rf.t[:rf.n_valid], rf.origin_acceleration()[:, 2], 0.05, 0.5)
+        rfp = R.acceleration_profile_run(ctx.model, 2, [0.05, 0.07, 0.35, 0.37], [a, 0.0, -a, 0.0], 0.34,
+                                         command_filter=filt)
+        d_imp_f = S.impulse_delay(rfp.t[:rfp.n_valid], rfp.origin_acceleration()[:, 2], 0.05, 0.05)
+    else:
+        d50_f, d_imp_f = d50, d_imp
     metrics = {"step_delay_5pct": d5, "step_delay_50pct": d50, "impulse_delay_5pct": d_imp,
                "servo_latency": d50, "command_chain": chain,
                "total": d50 + chain["total"], "filter_plus_servo": d50 + chain["command_filter"],
+               "filtered_step_delay_50pct": d50_f, "filtered_impulse_delay_5pct": d_imp_f,
                "seed_hardware_delay": 0.068}
     lim = ctx.config.latency_budget
     return TestResult("latency", bool(metrics["total"] <= lim), metrics, {"latency_budget": lim},
                       notes=["servo latency = time to 50 % of a heave acceleration-command step; the seed's 68 ms "
-                             "hardware delay included its elliptic filter, so it compares with filter_plus_servo"])
+                             "hardware delay included its elliptic filter, so it compares with filter_plus_servo "
+                             "(summed) and filtered_step_delay_50pct (simulated with the filter in circuit)"])
 
 
 @acceptance_test("leg-balance")

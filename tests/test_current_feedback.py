@@ -106,3 +106,25 @@ def test_current_feedback_one_jack_stable_platform_not_force_feedback_damps_all(
     assert any(k.startswith("sway-roll") for k in unstable)
     damped = _platform_damping(design.control.pressure_feedback_gain)
     assert min(damped.values()) > 0.02, damped
+
+
+def test_platform_modes_command_warns_of_the_unstable_modes(tmp_path):
+    """`hydroservo platform modes --valves open` names the unstable modes (JSON and a warning)."""
+    import json
+    import shutil
+    import subprocess
+    import sys
+
+    shutil.copy(EXAMPLES / "cae-series500-identified-platform.toml", tmp_path / "p-platform.toml")
+    text = S500_PATH.read_text()
+    assert 'pressure_feedback_gain = "6e-6 m/s/N"' in text
+    (tmp_path / "cae-series500.toml").write_text(text.replace('pressure_feedback_gain = "6e-6 m/s/N"',
+                                                              'pressure_feedback_gain = "0 m/s/N"'))
+    cli = [sys.executable, "-m", "hydroservo.cli.main", "platform", "modes", str(tmp_path / "p-platform.toml"),
+           "--valves", "open"]
+    out = subprocess.run(cli + ["--json"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    assert res["unstable"] and all(m["damping"] < 0 for m in res["unstable"])
+    text_out = subprocess.run(cli, capture_output=True, text=True, timeout=300)
+    assert "unstable with the loops closed" in text_out.stderr and "§2.3.5" in text_out.stderr

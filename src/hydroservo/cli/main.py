@@ -996,7 +996,9 @@ def platform_modes(
         modes, info = linearised_modes(model, q, valves)
         eq226, info226 = stiffness_modes(model, q)
         tab = mode_table(model) if (table or plot is not None) else None
+    unstable = [m for m in modes if m.damping < 0.0]
     res = {"modes": [m.as_dict() for m in modes], "operating_point": info,
+           "unstable": [m.as_dict() for m in unstable],
            "eq_2_26": {"modes": [m.as_dict() for m in eq226], "leg_stiffness": info226["leg_stiffness"]},
            "seed": {k: list(v) for k, v in SEED_MODES.items()}}
     if tab is not None:
@@ -1023,6 +1025,10 @@ def platform_modes(
         t.add_row(m.label, f"{m.frequency:.2f}", f"{m.damping:.3f}", f"{f226[k]:.2f}" if k < len(f226) else "-",
                   " ".join(f"{v:+.2f}" for v in m.shape))
     out.print(t)
+    if unstable:
+        err.print("[yellow]warning:[/] unstable with the loops closed (negative damping): "
+                  + ", ".join(f"{m.label} {m.frequency:.2f} Hz ({m.damping:.3f})" for m in unstable)
+                  + "; seed 000 §2.3.5: force (pressure) feedback damps all modes", highlight=False)
     seed = SEED_MODES
     out.print("seed 000 §2.3.1 (S = 30 in): " + ", ".join(f"{lab} {f:g} Hz" for lab, f in zip(seed["labels"], seed["S=30in"])))
     out.print("seed 000 §2.3.1 (S = 15 / 45 in): " + ", ".join(f"{lab} {f:g} Hz" for lab, f in zip(seed["labels"], seed["S=15/45in"])))

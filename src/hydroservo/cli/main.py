@@ -426,6 +426,9 @@ def bode(
     position: Annotated[Optional[str], typer.Option("--position")] = None,
     velocity_feedforward: Annotated[Optional[float], typer.Option("--velocity-feedforward", help="K3 in place of the design's "
                                                                   "control.velocity_feedforward (0: the seed's Fig. 6.10 notch)")] = None,
+    command_filter: Annotated[Optional[str], typer.Option("--command-filter", help="cut-off of the elliptic command "
+                                                          "filter in place of the design's control.command_filter_cutoff "
+                                                          "(the seed's 10 Hz: Figs. 7.10-7.11)")] = None,
     f_min: Annotated[str, typer.Option("--f-min")] = "0.05 Hz",
     f_max: Annotated[str, typer.Option("--f-max")] = "100 Hz",
     simulated: Annotated[bool, typer.Option("--simulated", help="also stepped sines of the nonlinear channel")] = False,
@@ -448,6 +451,13 @@ def bode(
 
             raise InputError("--velocity-feedforward", velocity_feedforward, "must be a number >= 0 (1 = full feed-forward)")
         d = d.model_copy(update={"control": d.control.model_copy(update={"velocity_feedforward": velocity_feedforward})})
+    if command_filter is not None:
+        fc = u.parse(command_filter, "Hz", "--command-filter")
+        if not fc > 0:
+            from hydroservo.errors import InputError
+
+            raise InputError("--command-filter", command_filter, "must be a positive frequency")
+        d = d.model_copy(update={"control": d.control.model_copy(update={"command_filter_cutoff": fc})})
     x0 = u.parse(position, "m", "--position") if position else None
     f0, f1 = u.parse(f_min, "Hz", "--f-min"), u.parse(f_max, "Hz", "--f-max")
     if not 0 < f0 < f1:

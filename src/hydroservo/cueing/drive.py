@@ -44,6 +44,7 @@ from scipy import signal
 
 from hydroservo.cueing.config import CueingConfig, Drive
 from hydroservo.errors import InputError
+from hydroservo.simulation.command_filter import elliptic
 
 SEED_HARDWARE_DELAY = 0.068   # s, seed 000 §7.1
 LATENCY_LIMIT = 0.150         # s, seed 000 §7.1 ("current simulator regulations")
@@ -68,10 +69,7 @@ def command_filter(config=None) -> tuple[np.ndarray, np.ndarray]:
     scipy.signal.ellip(order, rp, rs, 2 pi f_c, analog=True): the gain first drops below -rp dB
     at the pass-band edge f_c and stays below -rs dB in the stop band."""
     d = _drive(config)
-    b, a = signal.ellip(d.filter_order, d.passband_ripple, d.stopband_attenuation, 2 * math.pi * d.cutoff,
-                        btype="low", analog=True, output="ba")
-    b = np.atleast_1d(b) / (b[-1] / a[-1])   # unity DC gain (no change for odd orders)
-    return b, a
+    return elliptic(d.filter_order, d.passband_ripple, d.stopband_attenuation, d.cutoff)
 
 
 def group_delay_dc(b, a) -> float:

@@ -411,6 +411,15 @@ class Control(Section):
     dynamic_pressure_feedback_frequency: Frequency | None = Field(
         None, description="corner 1 / (2 pi tau) of the dynamic pressure feedback's high-pass (seed 000: well below "
                           "the hydraulic resonance, 1 / (tau w0) << 1)")
+    command_filter_cutoff: Frequency | None = Field(
+        None, description="pass-band edge of the analog elliptic filter on the position command (seed 000 §6.7: "
+                          "'5th order elliptical filters are installed in the analog computer outputs'; §7.1: 10 Hz); "
+                          "default: no filter")
+    command_filter_order: int = Field(5, ge=1, le=7, description="order of the command filter (odd: strictly proper)")
+    command_filter_ripple: q("", nonnegative=True) = Field(0.5, description="pass-band ripple of the command filter, dB "
+                                                                            "(assumed; the seed does not give it)")
+    command_filter_attenuation: q("", nonnegative=True) = Field(40.0, description="stop-band attenuation of the command "
+                                                                                  "filter, dB (assumed)")
     current_feedback: bool = Field(
         True, description="servo amplifier with current feedback (seed 000 §6.7: 'used in the servovalve inner loop to "
                           "provide stability'): the coil carries the demanded current; false: a voltage amplifier and "
@@ -424,6 +433,12 @@ class Control(Section):
     def _one_gain(self):
         if self.position_loop_gain is not None and self.spool_per_error is not None:
             raise CrossFieldError([("spool_per_error", self.spool_per_error, "cannot be given together with control.position_loop_gain; give one")])
+        if self.command_filter_cutoff is not None and self.command_filter_order % 2 == 0:
+            raise CrossFieldError([("command_filter_order", self.command_filter_order,
+                                    "must be odd (an even-order elliptic filter is biproper; the seed's is 5)")])
+        if self.command_filter_cutoff is not None and self.command_filter_attenuation <= self.command_filter_ripple:
+            raise CrossFieldError([("command_filter_attenuation", self.command_filter_attenuation,
+                                    "must exceed command_filter_ripple (both in dB)")])
         if not self.current_feedback and self.current_loop_frequency is not None:
             raise CrossFieldError([("current_loop_frequency", self.current_loop_frequency,
                                     "applies only with control.current_feedback = true")])

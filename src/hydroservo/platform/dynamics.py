@@ -119,6 +119,8 @@ class PlatformModel:
     @classmethod
     def from_platform(cls, platform: Platform, *, table_rows: int = 0) -> "PlatformModel":
         channels = [Channel.from_design(d) for d in platform.actuators]
+        for ch in channels:   # the platform's command filter is its drive chain ([cueing.drive]), not each leg's
+            ch.set("cf_n", 0)
         mass, cg, inertia, notes = rigid_body(platform)
         hyd = set(_HYD_ALWAYS)
         for ch in channels:

@@ -24,6 +24,7 @@ from hydroservo.design.schema import Cushion, Design
 from hydroservo.errors import InputError
 from hydroservo.fluids.bulk_modulus import P_ATM
 from hydroservo.simulation import layout as L
+from hydroservo.simulation.command_filter import elliptic, put_filter
 
 #: Model values a design file may leave out, with the reason for each.
 DEFAULTS = {
@@ -332,6 +333,9 @@ class Channel:
             put("kdpf", ctl.dynamic_pressure_feedback_gain)
             put("dpf_tau", 1.0 / (2.0 * math.pi * ctl.dynamic_pressure_feedback_frequency))
         put("coil_tau", coil_time_constant(design))
+        if ctl.command_filter_cutoff is not None:
+            put_filter(p, *elliptic(ctl.command_filter_order, ctl.command_filter_ripple,
+                                    ctl.command_filter_attenuation, ctl.command_filter_cutoff))
         put_noise(p, design.transducers, design.transducers.seed)
         if ctl.lead_zero_frequency and ctl.lead_pole_frequency:
             put("lead_tz", 1.0 / (2.0 * math.pi * ctl.lead_zero_frequency))
@@ -384,6 +388,7 @@ class Channel:
             idx.append(L.Y_DPF)
         if self.get("coil_tau") > 0.0:
             idx.append(L.Y_COIL)
+        idx += [L.Y_CF0 + j for j in range(int(self.get("cf_n")))]
         if bookkeeping:
             idx += [L.Y_M_IN, L.Y_M_OUT]
         return np.array(sorted(idx), dtype=int)

@@ -211,6 +211,30 @@ def command(t, p):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def loop_command(t, y, p):
+    """The command the loop sees and its first three time derivatives, and the explicit time
+    rates of the first three at fixed state: the raw command (:func:`command`) or, with the
+    analog command filter (seed 000 §6.7; :mod:`hydroservo.simulation.command_filter`), its
+    output c0 = C xf and c1..c3 from the filter states xf and the raw command's rates."""
+    u0, u1, u2, u3 = command(t, p)
+    n = int(p[L.P_CF_N])
+    if n <= 0 or int(p[L.P_CONTROL_MODE]) == L.CTRL_OPEN_LOOP:   # the filter is in the drive's command path
+        return u0, u1, u2, u3, u1, u2, u3
+    c0 = c1 = c2 = c3 = 0.0
+    for j in range(n):
+        xj = y[L.Y_CF0 + j]
+        c0 += p[L.P_CF_C + j] * xj
+        c1 += p[L.P_CF_CA + j] * xj
+        c2 += p[L.P_CF_CA2 + j] * xj
+        c3 += p[L.P_CF_CA3 + j] * xj
+    cb, cab, ca2b = p[L.P_CF_CB], p[L.P_CF_CAB], p[L.P_CF_CA2B]
+    c1 += cb * u0
+    c2 += cab * u0 + cb * u1
+    c3 += ca2b * u0 + cab * u1 + cb * u2
+    return c0, c1, c2, c3, 0.0, cb * u1, cab * u1 + cb * u2
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def multisine(t, p, off, n):
     """Value and first two time derivatives of sum_k a_k cos(w_k t + phi_k), the rows (a, w, phi)
     stored in p from ``off``: the transducer noise (a deterministic function of time, so that the
@@ -372,7 +396,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     a1c, a2c = p[L.P_AREA_CAP_CUSHION], p[L.P_AREA_ROD_CUSHION]
 
     # --- command and controller (seed 000 §6.7) --------------------------------
-    cmd0, cmd1, cmd2, _ = command(t, p)
+    cmd0, cmd1, cmd2, _, _, _, _ = loop_command(t, y, p)
     xm, vm, p1m, p2m = measured(t, x, v, p1l, p2l, p)
     u = demand(cmd0, cmd1, cmd2, xm, y[L.Y_VDEM], y[L.Y_DPF], p1m, p2m, p)
     if p[L.P_DPF_TAU] > 0.0:
@@ -551,6 +575,15 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     dydt[L.Y_VDEM] = dvdem
     dydt[L.Y_DPF] = ddpf
     dydt[L.Y_COIL] = dcoil
+    nf = int(p[L.P_CF_N])
+    u_raw = command(t, p)[0] if nf > 0 else 0.0
+    for i in range(L.MAX_FILTER):  # the command filter: dxf/dt = A xf + B u (unused slots: 0)
+        acc_f = 0.0
+        if i < nf:
+            acc_f = p[L.P_CF_B + i] * u_raw
+            for j in range(nf):
+                acc_f += p[L.P_CF_A + i * L.MAX_FILTER + j] * y[L.Y_CF0 + j]
+        dydt[L.Y_CF0 + i] = acc_f
     dydt[L.Y_HYST] = dhyst
     dydt[L.Y_PS] = dps
     dydt[L.Y_M_IN] = m_in
@@ -734,6 +767,43 @@ def _d_cushion(penetration, p, off_n, off_seg, off_meter):
 
 
 @_jit
+def _jacobian_filter_columns(p, J, nf, mode, tp, g, tc, hw, w2, rate_dz, u, t):
+    """Columns of the command filter's states: their own rows (A) and, through the loop's
+    command c0..c2 (C, C A, C A^2 times xf), the demand and every controller row after it
+    (lead, coil, play, spool) and the acceleration servo's integrator.  ``g``: d(current)/d(demand)
+    before the coil (current limit and lead), ``rate_dz``: the play's slope."""
+    vg = p[L.P_VALVE_VELOCITY_GAIN]
+    if mode == L.CTRL_POSITION:
+        d0, d1, d2 = p[L.P_KV] / vg, p[L.P_K3] / vg, p[L.P_KACC] / vg
+    elif mode == L.CTRL_ACCEL:
+        d0, d1, d2 = 0.0, 0.0, p[L.P_KACC] / vg
+    else:
+        d0, d1, d2 = 0.0, 0.0, 0.0   # open loop: the current command bypasses the filter
+    accel = mode == L.CTRL_ACCEL and t < p[L.P_PF_TIME]
+    if accel:
+        imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
+        aw = p[L.P_AW_RATE] * vg * ((1.0 if -imax_u < u < imax_u else 0.0) - 1.0)
+    for j in range(nf):
+        col = L.Y_CF0 + j
+        for i in range(nf):
+            J[L.Y_CF0 + i, col] = p[L.P_CF_A + i * L.MAX_FILTER + j]
+        e0, e1, e2 = p[L.P_CF_C + j], p[L.P_CF_CA + j], p[L.P_CF_CA2 + j]
+        du = d0 * e0 + d1 * e1 + d2 * e2
+        if accel:
+            J[L.Y_VDEM, col] = p[L.P_W0SQ] * e0 + p[L.P_K1D] * p[L.P_K3] * e1 + e2 + aw * du
+        if tp > 0.0:
+            J[L.Y_LEAD, col] = du / tp
+        di = g * du
+        if tc > 0.0:
+            J[L.Y_COIL, col] = di / tc
+            di = 0.0
+        if hw > 0.0:
+            J[L.Y_HYST, col] = rate_dz * di
+        else:
+            J[L.Y_VV, col] = w2 * di
+
+
+@_jit
 def jacobian(t, y, p, J):
     """df/dy of :func:`evaluate` into J (pre-zeroed by the solver): the slopes at the node
     pressures (:func:`_jacobian_at_pressures`) times d(pressure)/d(state) of each node, 1 above
@@ -769,7 +839,7 @@ def _jacobian_at_pressures(t, y, p, J):
 
     # controller: u(x, vdem, p1l, p2l), the acceleration servo's integrator, lead, current limit
     du_x = du_p1l = du_p2l = du_vdem = du_dpf = 0.0
-    cmd0, cmd1, cmd2, _ = command(t, p)
+    cmd0, cmd1, cmd2, _, _, _, _ = loop_command(t, y, p)
     xm, _, p1m, p2m = measured(t, x, 0.0, p1l, p2l, p)   # the noise is additive: the slopes are the true ones
     u = demand(cmd0, cmd1, cmd2, xm, y[VDEM], y[DPF], p1m, p2m, p)
     tau_d = p[L.P_DPF_TAU]
@@ -872,6 +942,10 @@ def _jacobian_at_pressures(t, y, p, J):
     J[VV, VDEM] = w2 * dd_vdem
     J[VV, DPF] = w2 * dd_dpf
     J[VV, L.Y_COIL] = w2 * dd_coil
+    nf = int(p[L.P_CF_N])
+    if nf > 0:
+        _jacobian_filter_columns(p, J, nf, mode, tp, di * duo_u, tc, hw, w2,
+                                 p[L.P_HYST_RATE] * d_play_rate(i_frac - hyst, hw) if hw > 0.0 else 0.0, u, t)
 
     # valve edges
     xs = min(max(xv, -1.0), 1.0)
@@ -1141,7 +1215,14 @@ def dfdt_full(t, y, p, ft):
     stops at, not rates."""
     for k in range(L.N_STATES):
         ft[k] = 0.0
-    c0, c1, c2, c3 = command(t, p)
+    # the loop's command and the explicit rates r1, r2, r3 of c0, c1, c2 at fixed state (the raw
+    # command's rates, or through the command filter, whose own rows move with B u')
+    c0, c1, c2, _, r1, r2, r3 = loop_command(t, y, p)
+    nf = int(p[L.P_CF_N])
+    if nf > 0:
+        u1_raw = command(t, p)[1]
+        for i in range(nf):
+            ft[L.Y_CF0 + i] = p[L.P_CF_B + i] * u1_raw
     x, p1l, p2l = y[L.Y_X], node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
     xm, _, p1m, p2m = measured(t, x, 0.0, p1l, p2l, p)
     u = demand(c0, c1, c2, xm, y[L.Y_VDEM], y[L.Y_DPF], p1m, p2m, p)
@@ -1158,16 +1239,16 @@ def dfdt_full(t, y, p, ft):
             ft[L.Y_DPF] = dfm / p[L.P_DPF_TAU]
     kf = p[L.P_KFORCE] - (p[L.P_KDPF] if p[L.P_DPF_TAU] > 0.0 else 0.0)
     if mode == L.CTRL_POSITION:
-        du = (p[L.P_KV] * (c1 - nxd) + p[L.P_K3] * c2 + p[L.P_KACC] * c3 + kf * dfm) / vg
+        du = (p[L.P_KV] * (r1 - nxd) + p[L.P_K3] * r2 + p[L.P_KACC] * r3 + kf * dfm) / vg
     elif mode == L.CTRL_ACCEL:
-        du = (p[L.P_KACC] * c3 + kf * dfm) / vg
+        du = (p[L.P_KACC] * r3 + kf * dfm) / vg
         if t < p[L.P_PF_TIME]:
             imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
             sat = 1.0 if -imax_u < u < imax_u else 0.0
-            ft[L.Y_VDEM] = (c3 + p[L.P_W0SQ] * (c1 - nxd) + p[L.P_K1D] * (p[L.P_K3] * c2 - nxdd)
+            ft[L.Y_VDEM] = (r3 + p[L.P_W0SQ] * (r1 - nxd) + p[L.P_K1D] * (p[L.P_K3] * r2 - nxdd)
                             + p[L.P_AW_RATE] * vg * (sat - 1.0) * du)
     else:
-        du = c1
+        du = r1
     mass = p[L.P_MASS]
     if p[L.P_N_FORCE_TABLE] > 0:
         dt = 1.4901161193847656e-08 * max(abs(t), 1.0)

@@ -32,6 +32,9 @@ STATE_NAMES = (
     "vdem",     # velocity demand integrated by the acceleration servo (seed 000 §6.7), m/s
     "dpf",      # low-passed load force of the dynamic pressure feedback (seed 000 eq. 6.23), N
     "coil",     # torque-motor coil current, fraction of rated current (seed 000 §2.3.5, §6.7; Table 5.1 coil)
+    # states of the analog command filter (seed 000 §6.7: fifth-order elliptic filters on the computer
+    # outputs), controllable canonical form of scipy.signal.tf2ss, at most MAX_FILTER of them
+    "cf0", "cf1", "cf2", "cf3", "cf4", "cf5", "cf6",
 )
 N_STATES = len(STATE_NAMES)
 for _i, _n in enumerate(STATE_NAMES):
@@ -53,6 +56,9 @@ Y_M_OUT: int
 Y_VDEM: int
 Y_DPF: int
 Y_COIL: int
+Y_CF0: int
+#: Largest order of the command filter.
+MAX_FILTER = 7
 
 #: Largest number of orifice-profile segments per cushion.
 MAX_SEGMENTS = 40
@@ -132,6 +138,11 @@ _PARAMS = (
     # the controller reads; supply pulsation pulse_amp sin(pulse_w t) on a constant supply pressure
     ("noise_n", 1), ("noise_x", 3 * MAX_NOISE), ("noise_p1", 3 * MAX_NOISE), ("noise_p2", 3 * MAX_NOISE),
     ("pulse_amp", 1), ("pulse_w", 1),
+    # command filter (seed 000 §6.7): the loop sees c0 = C xf, with dxf/dt = A xf + B u(t) for the
+    # raw command u; c1, c2, c3 its derivatives (C A^k xf plus the feed-through of u and its rates)
+    ("cf_n", 1), ("cf_a", MAX_FILTER * MAX_FILTER), ("cf_b", MAX_FILTER), ("cf_c", MAX_FILTER),
+    ("cf_ca", MAX_FILTER), ("cf_ca2", MAX_FILTER), ("cf_ca3", MAX_FILTER),
+    ("cf_cb", 1), ("cf_cab", 1), ("cf_ca2b", 1),
     ("ps_column", 1),               # 1 while df/dt asks the Jacobian for the supply pressure's column (the ripple)
     ("valve_velocity_gain", 1),     # no-load velocity per unit spool opening (for the loop scaling)
     ("lead_tz", 1), ("lead_tp", 1),

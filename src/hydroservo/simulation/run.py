@@ -18,6 +18,7 @@ from hydroservo.errors import HydroservoError
 from hydroservo.simulation import channel_model as M
 from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
+from hydroservo.simulation.command_filter import steady_state
 from hydroservo.simulation.solver import STATUS_TEXT, solve
 from hydroservo.simulation.solver_types import continue_at_event
 
@@ -26,6 +27,7 @@ STATE_UNITS = {
     "x": "m", "v": "m/s", "p1": "Pa", "p2": "Pa", "p1l": "Pa", "p2l": "Pa", "xv": "", "vv": "1/s",
     "z": "m", "lead": "", "hyst": "", "ps": "Pa", "m_in": "kg", "m_out": "kg", "vdem": "m/s", "dpf": "N",
     "coil": "",
+    **{f"cf{j}": "" for j in range(L.MAX_FILTER)},   # command-filter states (scaled: peak 1 per unit input)
 }
 AUX_UNITS = {
     "acceleration": "m/s**2", "command": "", "command_velocity": "", "command_acceleration": "", "current": "A",
@@ -141,6 +143,7 @@ def tolerances(ch: Channel, rtol: float) -> np.ndarray:
         "x": stroke, "v": v_scale, "p1": ps, "p2": ps, "p1l": ps, "p2l": ps, "xv": 1.0,
         "vv": ch.get("valve_wn"), "z": 1e-5, "lead": 1.0, "hyst": 1.0, "ps": ps, "m_in": oil, "m_out": oil,
         "vdem": v_scale, "dpf": ps * ch.get("area_cap"), "coil": 1.0,
+        **{f"cf{j}": stroke for j in range(L.MAX_FILTER)},
     }
     return np.array([rtol * scale[n] for n in L.STATE_NAMES])
 
@@ -233,6 +236,7 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
     work.set("threshold", 0.0)
     work.set("dpf_tau", 0.0)   # the dynamic pressure feedback passes nothing at rest: off in the solve, set below
     work.set("coil_tau", 0.0)  # at rest the coil carries the demand: the ideal source in the solve, set below
+    work.set("cf_n", 0)        # at rest the command filter passes its input: bypassed in the solve, set below
     if hold:  # the loop holds the load at x0: a constant position command there
         work.set("control_mode", ch.get("closed_loop_mode"))
         work.set("cmd_type", L.CMD_CONST)
@@ -296,6 +300,10 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
         y[L.Y_LEAD] = i_frac
         y[L.Y_HYST] = i_frac
         y[L.Y_COIL] = i_frac
+    # the command filter at rest under the held command
+    nf = int(ch.get("cf_n"))
+    if nf > 0:
+        y[L.Y_CF0:L.Y_CF0 + nf] = steady_state(ch.p, x0 if hold else ch.get("cmd_offset"))
     # the dynamic pressure feedback's low-pass holds the steady load force
     y[L.Y_DPF] = M.node_pressure(y[L.Y_P1L], ch.p) * a1 - M.node_pressure(y[L.Y_P2L], ch.p) * a2
     return y

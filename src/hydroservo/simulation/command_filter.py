@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from hydroservo.errors import InputError
 from hydroservo.simulation import layout as L
@@ -25,6 +24,8 @@ def elliptic(order: int, passband_ripple: float, stopband_attenuation: float, cu
     """(b, a) of the analog elliptic low-pass, descending powers of s, unity DC gain:
     scipy.signal.ellip(order, rp, rs, 2 pi f_c, analog=True), whose gain first drops below -rp dB
     at the pass-band edge f_c (Hz) and stays below -rs dB in the stop band."""
+    from scipy import signal   # only with a filter: the simulator's start path stays light
+
     b, a = signal.ellip(order, passband_ripple, stopband_attenuation, 2 * math.pi * cutoff,
                         btype="low", analog=True, output="ba")
     b = np.atleast_1d(b) / (b[-1] / a[-1])   # unity DC gain (no change for odd orders)
@@ -34,6 +35,8 @@ def elliptic(order: int, passband_ripple: float, stopband_attenuation: float, cu
 def state_space(b, a, field: str = "control.command_filter_order") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A, B, C) of a strictly proper filter b/a, its states scaled so that each one's peak in the
     unit-step response is 1 (well-scaled states for the solver's error control)."""
+    from scipy import signal
+
     A, B, C, D = signal.tf2ss(b, a)
     if np.max(np.abs(D)) > 0:
         raise InputError(field, "even", "gives a biproper elliptic filter; use an odd order (the seed's is 5)")

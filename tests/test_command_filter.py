@@ -45,6 +45,10 @@ def test_linearised_response_is_the_jacks_times_the_filters(design):
     # the seed's "cut-off at 10 Hz": within the 0.5 dB ripple to 10 Hz, the stop band at -40 dB
     assert np.all(np.abs(20 * np.log10(np.abs(hf[:4]))) <= 0.5 + 1e-6)
     assert 20 * np.log10(abs(hf[-1])) < -39.9
+    # the filter's poles are in series with the jack, not its modes: the mode list is the jack's
+    m0 = [(m["frequency"], m["damping"]) for m in linearize(design).modes()]
+    m1 = [(m["frequency"], m["damping"]) for m in linearize(_filtered(design)).modes()]
+    np.testing.assert_allclose(m1, m0, rtol=1e-6)
 
 
 def test_the_loop_sees_the_filtered_step(design):

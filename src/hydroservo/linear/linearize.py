@@ -55,12 +55,17 @@ class LinearModel:
         return np.linalg.eigvals(self.A)
 
     def modes(self, min_frequency: float = 0.0) -> list[dict]:
-        """Oscillatory and real modes: natural frequency (Hz) and damping ratio, slowest first."""
+        """Oscillatory and real modes: natural frequency (Hz) and damping ratio, slowest first.
+        The command filter's own poles are left out: its states (``cf*``) are driven by the
+        command alone, so A is block-triangular and they are the filter's, in series with the jack
+        (its response is in :meth:`frequency_response`), not modes of the jack."""
         out = []
         seen = set()
+        cf = [i for i, s in enumerate(self.states) if s.startswith("cf")]
+        skip = np.linalg.eigvals(self.A[np.ix_(cf, cf)]) if cf else np.zeros(0)
         for lam in self.poles():
             wn = abs(lam)
-            if wn == 0.0:
+            if wn == 0.0 or np.any(np.abs(skip - lam) <= 1e-6 * max(wn, 1.0)):
                 continue
             key = (round(lam.real, 6), round(abs(lam.imag), 6))
             if key in seen:

@@ -397,8 +397,13 @@ class Control(Section):
     spool_per_error: q("1/m") | None = Field(None, description="alternative to position_loop_gain: spool opening (fraction of full stroke) per metre of position error")
     velocity_feedforward: RatioNN = Field(0.0, description="velocity feed-forward correction K3 (seed 000 §6.7)")
     acceleration_feedforward: q("s", nonnegative=True) = Field(0.0, description="acceleration feed-forward gain")
-    lead_zero_frequency: Frequency | None = None
-    lead_pole_frequency: Frequency | None = None
+    lead_zero_frequency: Frequency | None = Field(
+        None, description="zero 1 / (2 pi tau_v) of the lead compensator (seed 000 eq. 6.21: tau_v = 5 ms, 32 Hz, "
+                          "cancelling the servovalve's lag)")
+    lead_pole_frequency: Frequency | None = Field(
+        None, description="pole 1 / (2 pi tau_1) of the lead compensator (seed 000 eq. 6.21: tau_1 = 0.5 ms, 318 Hz)")
+    lead_stages: int = Field(1, ge=1, le=2, description="identical lead stages in series: 2 is the seed's double lead "
+                                                        "H_c3 = (1 + tau_v s)^2 / (1 + tau_1 s)^2 (eq. 6.21)")
     force_feedback_gain: q("m/s/N", nonnegative=True) = Field(0.0, description="force feedback (velocity per newton)")
     pressure_feedback_gain: q("m/s/N", nonnegative=True) = Field(
         0.0, description="the force feedback's minus-sign path (seed 000 §6.7 b: compensation of the oil compressibility): "
@@ -411,6 +416,21 @@ class Control(Section):
     dynamic_pressure_feedback_frequency: Frequency | None = Field(
         None, description="corner 1 / (2 pi tau) of the dynamic pressure feedback's high-pass (seed 000: well below "
                           "the hydraulic resonance, 1 / (tau w0) << 1)")
+    oil_stiffness_compensation: q("m/N", nonnegative=True) = Field(
+        0.0, description="compensation of the oil column's compliance (seed 000 eq. 6.19, H_c1 = s / (K_v C_o)): velocity "
+                         "demand increased by this compliance times the rate of the load force from the port pressures; "
+                         "1 / C_o (C_o = 4 beta A^2 / V, `hydroservo calc` performance.oil_stiffness) removes the load error "
+                         "F' / C_o of eq. 6.24")
+    oil_stiffness_compensation_frequency: Frequency | None = Field(
+        None, description="roll-off 1 / (2 pi tau) of the oil-stiffness compensation's derivative (first order; the "
+                          "analog differentiator's, above the hydraulic resonance)")
+    acceleration_feedback_gain: q("s", nonnegative=True) = Field(
+        0.0, description="acceleration feedback (seed 000 §6.2, 'a very elegant damping method'): velocity demand "
+                         "reduced by this gain times the piston acceleration from an accelerometer; adds damping "
+                         "K_a w0 / 2 to the oil-column mode (w0 its frequency)")
+    acceleration_feedback_frequency: Frequency | None = Field(
+        None, description="bandwidth of the accelerometer and its shaping network (first order; seed 000 §6.2: it "
+                          "also passes the structural noise the accelerometer picks up)")
     command_filter_cutoff: Frequency | None = Field(
         None, description="pass-band edge of the analog elliptic filter on the position command (seed 000 §6.7: "
                           "'5th order elliptical filters are installed in the analog computer outputs'; §7.1: 10 Hz); "
@@ -442,6 +462,15 @@ class Control(Section):
         if not self.current_feedback and self.current_loop_frequency is not None:
             raise CrossFieldError([("current_loop_frequency", self.current_loop_frequency,
                                     "applies only with control.current_feedback = true")])
+        for gain, freq, what in (("oil_stiffness_compensation", "oil_stiffness_compensation_frequency",
+                                  "the roll-off of its derivative, seed 000 eq. 6.19"),
+                                 ("acceleration_feedback_gain", "acceleration_feedback_frequency",
+                                  "the accelerometer's bandwidth, seed 000 §6.2")):
+            if getattr(self, gain) > 0 and getattr(self, freq) is None:
+                raise CrossFieldError([(freq, None, f"is required with control.{gain} ({what})")])
+        if self.lead_stages == 2 and not (self.lead_zero_frequency and self.lead_pole_frequency):
+            raise CrossFieldError([("lead_stages", 2, "needs control.lead_zero_frequency and lead_pole_frequency "
+                                    "(the stages' zero and pole, seed 000 eq. 6.21)")])
         if self.dynamic_pressure_feedback_gain > 0 and self.dynamic_pressure_feedback_frequency is None:
             raise CrossFieldError([("dynamic_pressure_feedback_frequency", None, "is required with a dynamic pressure "
                                     "feedback gain (the corner of its high-pass, seed 000 eq. 6.23)")])

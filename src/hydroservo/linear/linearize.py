@@ -19,6 +19,7 @@ import numpy as np
 from hydroservo.design.schema import Design
 from hydroservo.errors import InputError
 from hydroservo.simulation import channel_model as M
+from hydroservo.simulation import drive_circuit as DC
 from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
 from hydroservo.simulation.run import equilibrium
@@ -257,19 +258,23 @@ def bandwidths(model: LinearModel, input: str = "command", output: str = "positi
 def loop_transfer(design: Design, position: float | None = None, channel: Channel | None = None):
     """Loop transfer function L(s) of the position loop broken at the current input
     (python-control ``StateSpace``): plant from current to the loop's feedback signal
-    (position error and force feedback, as the drive circuit forms them), times the
-    lead compensator.  Stable closed loop <=> the Nyquist test on L."""
+    (position error and the force, pressure and acceleration feedbacks, as the drive circuit
+    forms them).  The plant's input is the demand before the lead stages, so L carries them (the
+    open-loop linearisation runs the current command through the same chain).  Stable closed
+    loop <=> the Nyquist test on L."""
     import control
 
     ch = (channel or Channel.from_design(design)).copy()
     plant = linearize(design, position, valve="open", loop="open", channel=ch)
     vg = ch.get("valve_velocity_gain")
-    kv, kf = ch.get("kv"), ch.get("kforce")
-    a1, a2 = ch.get("area_cap"), ch.get("area_rod")
     st = plant.states
-    c_fb = np.zeros(len(st))
-    c_fb[st.index("p1l")] = -kf * a1 / vg
-    c_fb[st.index("p2l")] = kf * a2 / vg
+    # the loop's feedback: minus the demand's slopes (drive_circuit.demand_slopes, the simulator's own)
+    # with respect to the plant's states; the command filter's are the command's, not feedback
+    closed = ch.copy()
+    closed.set("control_mode", ch.get("closed_loop_mode"))
+    g = np.zeros(L.N_STATES)
+    DC.demand_slopes(closed.p, g)
+    c_fb = np.array([0.0 if s.startswith("cf") or s == "vdem" else -g[L.STATE_NAMES.index(s)] for s in st])
     if int(ch.get("closed_loop_mode")) == L.CTRL_ACCEL:
         # acceleration servo: u = vdem / vg, vdem = (w0^2 (x_c - x) - 2 zeta w0 v) / s, v = s x
         c_x = np.zeros(len(st))
@@ -278,11 +283,7 @@ def loop_transfer(design: Design, position: float | None = None, channel: Channe
                  * control.tf([ch.get("k1d"), ch.get("w0sq")], [vg, 0.0])
                  + control.ss(plant.A, plant.B[:, [0]], c_fb[None, :], np.zeros((1, 1))))
     else:
-        c_fb[st.index("x")] = kv / vg  # u = (kv (x_cmd - x) - ...) / vg: the loop feeds back -x
         sys_l = control.ss(plant.A, plant.B[:, [0]], c_fb[None, :], np.zeros((1, 1)))
-    tz, tp = ch.get("lead_tz"), ch.get("lead_tp")
-    if tp > 0:
-        sys_l = sys_l * control.tf([tz, 1.0], [tp, 1.0])
     return sys_l, plant
 
 

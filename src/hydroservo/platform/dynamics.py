@@ -424,7 +424,8 @@ class PlatformModel:
 def _hyd_scale(ch: Channel, hyd, ps):
     s = {CL.Y_P1: ps, CL.Y_P2: ps, CL.Y_P1L: ps, CL.Y_P2L: ps, CL.Y_XV: 1.0, CL.Y_VV: ch.get("valve_wn"),
          CL.Y_Z: 1e-5, CL.Y_LEAD: 1.0, CL.Y_HYST: 1.0, CL.Y_PS: ps, CL.Y_VDEM: 0.01 * ch.get("valve_velocity_gain"),
-         CL.Y_DPF: ps * ch.get("area_cap"), CL.Y_COIL: 1.0}
+         CL.Y_DPF: ps * ch.get("area_cap"), CL.Y_COIL: 1.0, CL.Y_LEAD2: 1.0,
+         CL.Y_ACF: 0.01 * ch.get("valve_velocity_gain"), CL.Y_OSC: ps * ch.get("area_cap")}
     return np.array([s[int(k)] for k in hyd])
 
 
@@ -434,7 +435,9 @@ def _hyd_rate_scale(ch: Channel, hyd, ps):
          CL.Y_VV: wn * wn, CL.Y_Z: 1.0, CL.Y_LEAD: 1e3, CL.Y_HYST: 1e3, CL.Y_PS: ps * 1e3,
          CL.Y_VDEM: 1e-3 * ch.get("valve_velocity_gain") * ch.get("w0sq"),
          CL.Y_DPF: ps * ch.get("area_cap") / max(ch.get("dpf_tau"), 1e-3),
-         CL.Y_COIL: 1.0 / max(ch.get("coil_tau"), 1e-3)}
+         CL.Y_COIL: 1.0 / max(ch.get("coil_tau"), 1e-3), CL.Y_LEAD2: 1e3,
+         CL.Y_ACF: 0.01 * ch.get("valve_velocity_gain") / max(ch.get("acf_tau"), 1e-3),
+         CL.Y_OSC: ps * ch.get("area_cap") / max(ch.get("osc_tau"), 1e-3)}
     return np.array([s[int(k)] for k in hyd])
 
 

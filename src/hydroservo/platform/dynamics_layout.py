@@ -37,7 +37,7 @@ Y_SUPPLY = N_BODY
 #: pose-command kinds
 PCMD_CONST, PCMD_STEP, PCMD_SINE, PCMD_CHIRP, PCMD_TABLE = 0, 1, 3, 4, 5
 #: largest number of hydraulic states per leg (every channel state except x, v, ps, m_in, m_out)
-MAX_HYD = 12
+MAX_HYD = 15
 #: degree of the Chebyshev series of the legs' lengths along a waveform command
 CHEB_DEG = 24
 

@@ -100,7 +100,8 @@ def _linear_model(model: PlatformModel, q0, valves: str):
     J = m.jacobian(y0)
     keep = list(range(m.n_states))
     if valves == "closed":
-        drop = {CL.Y_XV, CL.Y_VV, CL.Y_LEAD, CL.Y_HYST, CL.Y_VDEM, CL.Y_DPF, CL.Y_COIL}
+        drop = {CL.Y_XV, CL.Y_VV, CL.Y_LEAD, CL.Y_LEAD2, CL.Y_HYST, CL.Y_VDEM, CL.Y_DPF, CL.Y_COIL, CL.Y_ACF,
+                CL.Y_OSC}
         keep = list(range(m.nhead))
         for i in range(D.N_LEGS):
             keep += [m.leg_state_index(i, k) for k, s in enumerate(m.hyd) if int(s) not in drop]

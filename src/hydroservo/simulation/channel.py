@@ -332,6 +332,12 @@ class Channel:
         if ctl.dynamic_pressure_feedback_gain > 0:
             put("kdpf", ctl.dynamic_pressure_feedback_gain)
             put("dpf_tau", 1.0 / (2.0 * math.pi * ctl.dynamic_pressure_feedback_frequency))
+        if ctl.acceleration_feedback_gain > 0:
+            put("kacf", ctl.acceleration_feedback_gain)
+            put("acf_tau", 1.0 / (2.0 * math.pi * ctl.acceleration_feedback_frequency))
+        if ctl.oil_stiffness_compensation > 0:
+            put("kosc", ctl.oil_stiffness_compensation)
+            put("osc_tau", 1.0 / (2.0 * math.pi * ctl.oil_stiffness_compensation_frequency))
         put("coil_tau", coil_time_constant(design))
         if ctl.command_filter_cutoff is not None:
             put_filter(p, *elliptic(ctl.command_filter_order, ctl.command_filter_ripple,
@@ -340,6 +346,9 @@ class Channel:
         if ctl.lead_zero_frequency and ctl.lead_pole_frequency:
             put("lead_tz", 1.0 / (2.0 * math.pi * ctl.lead_zero_frequency))
             put("lead_tp", 1.0 / (2.0 * math.pi * ctl.lead_pole_frequency))
+            if ctl.lead_stages == 2:   # seed 000 eq. 6.21: the double lead (1 + tau_v s)^2 / (1 + tau_1 s)^2
+                put("lead2_tz", 1.0 / (2.0 * math.pi * ctl.lead_zero_frequency))
+                put("lead2_tp", 1.0 / (2.0 * math.pi * ctl.lead_pole_frequency))
         for end, cu in (("cap", design.cushions.cap), ("rod", design.cushions.rod)):
             rng, r_closed = _deceleration_valve(cu, end, p, mass * g_axial - ld.external_force, notes)
             put(f"decel_range_{end}", rng)
@@ -388,6 +397,12 @@ class Channel:
             idx.append(L.Y_DPF)
         if self.get("coil_tau") > 0.0:
             idx.append(L.Y_COIL)
+        if self.get("lead2_tp") > 0.0:
+            idx.append(L.Y_LEAD2)
+        if self.get("acf_tau") > 0.0:
+            idx.append(L.Y_ACF)
+        if self.get("osc_tau") > 0.0:
+            idx.append(L.Y_OSC)
         idx += [L.Y_CF0 + j for j in range(int(self.get("cf_n")))]
         if bookkeeping:
             idx += [L.Y_M_IN, L.Y_M_OUT]

@@ -20,8 +20,9 @@ Physics (equations and sources in docs/simulation.md):
 * load: mass, gravity along the axis, spring, damper, constant or tabulated force;
 * supply: constant pressure, or a pressure-compensated pump feeding an
   accumulator (gas precharge, polytropic) and a supply line;
-* controller (seed 000 §6.1-6.7): position loop, velocity feed-forward K3,
-  acceleration feed-forward, force feedback, lead compensator, current limit.
+* controller (seed 000 §6.1-6.7): the drive circuit of :mod:`drive_circuit` (demand,
+  lead stages, current limit, coil, valve play) with the command filter and the
+  transducers' noise here.
 
 All functions are numba ``njit(cache=True)``.  :func:`rhs` has the solver's
 ``rhs(t, y, p, dydt)`` signature; :func:`outputs` evaluates the same equations
@@ -38,7 +39,9 @@ import numpy as np
 from hydroservo.calcs import cushions as _cushions
 from hydroservo.calcs import valve as _valve
 from hydroservo.fluids import bulk_modulus as _bulk
+from hydroservo.simulation import drive_circuit as DC
 from hydroservo.simulation import layout as L
+from hydroservo.simulation.drive_circuit import d_play_rate, play_rate
 from hydroservo.simulation.solver_types import dfdt_function, events_function, jac_function, rhs_function
 
 # The model functions allocate nothing: compiled without numba's reference-counting runtime
@@ -71,37 +74,6 @@ def dead_zone(u, width):
     if u < -width:
         return u + width
     return 0.0
-
-
-#: corner rounding of the play operator, as a fraction of its half-width
-PLAY_BAND = 0.25
-
-
-@_jit
-def play_rate(e, hw):
-    """Speed factor of the play operator: a dead zone of half-width ``hw`` in (input - output),
-    exactly zero inside |e| <= hw - b and e -/+ hw beyond hw + b, joined by quadratics
-    over |e| in (hw - b, hw + b), b = PLAY_BAND hw: continuous slope (C1), so the solver meets
-    no kink at each reversal, and no creep inside the band (a soft-plus rounding would let
-    the output drift through the play)."""
-    b = PLAY_BAND * hw
-    a = abs(e)
-    if a <= hw - b:
-        return 0.0
-    r = (a - hw + b) * (a - hw + b) / (4.0 * b) if a < hw + b else a - hw
-    return r if e > 0.0 else -r
-
-
-@_jit
-def d_play_rate(e, hw):
-    """d(play_rate)/de."""
-    b = PLAY_BAND * hw
-    a = abs(e)
-    if a <= hw - b:
-        return 0.0
-    if a < hw + b:
-        return (a - hw + b) / (2.0 * b)
-    return 1.0
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -274,41 +246,6 @@ def supply_ripple(t, p):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def demand(cmd0, cmd1, cmd2, x, vdem, dpf, p1l, p2l, p):
-    """The controller's valve demand (seed 000 §6.7) as a fraction of rated current, scaled by
-    the valve's no-load velocity gain.  Position loop: K_v (x_c - x) with velocity (K3) and
-    acceleration feed-forward; acceleration servo: the integrated velocity demand ``vdem``
-    (:func:`velocity_demand_rate`) with the acceleration feed-forward; both with the force
-    feedback computed from the port pressure transducers (§1.3) and its dynamic form (eq. 6.23:
-    the load force less its low-passed value ``dpf``).  Open loop: the command."""
-    mode = int(p[L.P_CONTROL_MODE])
-    if mode == L.CTRL_POSITION or mode == L.CTRL_ACCEL:
-        f_hyd_meas = p1l * p[L.P_AREA_CAP] - p2l * p[L.P_AREA_ROD]
-        if mode == L.CTRL_POSITION:
-            base = p[L.P_KV] * (cmd0 - x) + p[L.P_K3] * cmd1
-        else:
-            base = vdem
-        vel = base + p[L.P_KACC] * cmd2 + p[L.P_KFORCE] * (f_hyd_meas - p[L.P_FORCE_REF])
-        if p[L.P_DPF_TAU] > 0.0:
-            vel -= p[L.P_KDPF] * (f_hyd_meas - dpf)
-        return vel / p[L.P_VALVE_VELOCITY_GAIN]
-    return cmd0
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def velocity_demand_rate(cmd0, cmd1, cmd2, x, v, u, p):
-    """Rate of the acceleration servo's velocity demand (seed 000 §6.7, Fig. 6.9; eqs. 6.33-6.34
-    re-derived in docs/simulation.md): the acceleration command, the position error through
-    w0^2 (the seed's 10 K2) and the velocity path through 2 zeta w0 (10 K1) on K3 v_c - v, with
-    K3 = 1 the seed's "K3 set to the same value as K1" that makes the acceleration response flat.
-    A demand beyond the current limit is fed back at aw_rate (back-calculation anti-windup)."""
-    imax = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
-    us = min(max(u, -imax), imax)
-    return (cmd2 + p[L.P_W0SQ] * (cmd0 - x) + p[L.P_K1D] * (p[L.P_K3] * cmd1 - v)
-            + p[L.P_AW_RATE] * (us - u) * p[L.P_VALVE_VELOCITY_GAIN])
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
 def cushion_coefficient(penetration, p, off_n, off_seg, off_meter):
     """Orifice coefficient (Cd A sqrt(2/rho)) of the chamber-to-port passage of one end.
 
@@ -398,53 +335,15 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     # --- command and controller (seed 000 §6.7) --------------------------------
     cmd0, cmd1, cmd2, _, _, _, _ = loop_command(t, y, p)
     xm, vm, p1m, p2m = measured(t, x, v, p1l, p2l, p)
-    u = demand(cmd0, cmd1, cmd2, xm, y[L.Y_VDEM], y[L.Y_DPF], p1m, p2m, p)
-    if p[L.P_DPF_TAU] > 0.0:
-        ddpf = (p1m * a1 - p2m * a2 - y[L.Y_DPF]) / p[L.P_DPF_TAU]
-    else:
-        ddpf = 0.0
+    u = DC.demand(cmd0, cmd1, cmd2, xm, v, y, p1m, p2m, p)
+    DC.feedback_filter_rates(v, p1m * a1 - p2m * a2, y, p, dydt)
     if int(p[L.P_CONTROL_MODE]) == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:
-        dvdem = velocity_demand_rate(cmd0, cmd1, cmd2, xm, vm, u, p)
+        dvdem = DC.velocity_demand_rate(cmd0, cmd1, cmd2, xm, vm, u, p)
     else:
         dvdem = 0.0
-    tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
-    lead = y[L.Y_LEAD]
-    if tp > 0.0:
-        dlead = (u - lead) / tp
-        u_out = (tz / tp) * u + (1.0 - tz / tp) * lead
-    else:
-        dlead = 0.0
-        u_out = u
-    imax = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
-    i_frac = min(max(u_out, -imax), imax)  # current amplifier limit
+    # lead stages, current limit, coil and play (drive_circuit.drive: their rates into dydt)
+    drive, i_frac = DC.drive(t, u, y, p, dydt)
     failed = t >= p[L.P_PF_TIME]
-    if failed:
-        i_frac = p[L.P_PF_BIAS]  # no current: the spool sits at its mechanical bias
-    # the torque-motor coil (seed 000 Table 5.1: 285 ohm, 20 H): with current feedback (§6.7 "used in
-    # the servovalve inner loop") the coil current is the demand; without it a voltage amplifier
-    # drives the coil's L / R lag.  coil_tau = 0: the ideal current source.
-    tc = p[L.P_COIL_TAU]
-    if tc > 0.0:
-        dcoil = (i_frac - y[L.Y_COIL]) / tc
-        i_frac = y[L.Y_COIL]
-    else:
-        dcoil = 0.0
-
-    # --- servovalve: hysteresis / threshold, spool dynamics ------------------------
-    # Both are reversal effects: hysteresis is the width of the flow-current loop, threshold
-    # the current increment needed to reverse the output (Merritt 1967 §9.2; seed 000 Table
-    # 5.1 "resolution").  A play operator (backlash) of the larger width models both; a dead
-    # zone would instead kill every small signal about null, which lap already describes.
-    hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
-    hyst = y[L.Y_HYST]
-    if hw > 0.0:
-        dhyst = p[L.P_HYST_RATE] * play_rate(i_frac - hyst, hw)
-        drive = hyst
-    else:
-        dhyst = 0.0
-        drive = i_frac
-    if failed:
-        drive = p[L.P_PF_BIAS]  # the mechanical bias is a spool offset, not a current: no play
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
     dxv = vv
     dvv = wn * wn * (drive - xv) - 2.0 * zeta * wn * vv
@@ -571,10 +470,7 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     dydt[L.Y_XV] = dxv
     dydt[L.Y_VV] = dvv
     dydt[L.Y_Z] = dz
-    dydt[L.Y_LEAD] = dlead
     dydt[L.Y_VDEM] = dvdem
-    dydt[L.Y_DPF] = ddpf
-    dydt[L.Y_COIL] = dcoil
     nf = int(p[L.P_CF_N])
     u_raw = command(t, p)[0] if nf > 0 else 0.0
     for i in range(L.MAX_FILTER):  # the command filter: dxf/dt = A xf + B u (unused slots: 0)
@@ -584,7 +480,6 @@ def evaluate(t, y, p, dydt, aux, want_aux):
             for j in range(nf):
                 acc_f += p[L.P_CF_A + i * L.MAX_FILTER + j] * y[L.Y_CF0 + j]
         dydt[L.Y_CF0 + i] = acc_f
-    dydt[L.Y_HYST] = dhyst
     dydt[L.Y_PS] = dps
     dydt[L.Y_M_IN] = m_in
     dydt[L.Y_M_OUT] = m_out
@@ -767,40 +662,18 @@ def _d_cushion(penetration, p, off_n, off_seg, off_meter):
 
 
 @_jit
-def _jacobian_filter_columns(p, J, nf, mode, tp, g, tc, hw, w2, rate_dz, u, t):
-    """Columns of the command filter's states: their own rows (A) and, through the loop's
-    command c0..c2 (C, C A, C A^2 times xf), the demand and every controller row after it
-    (lead, coil, play, spool) and the acceleration servo's integrator.  ``g``: d(current)/d(demand)
-    before the coil (current limit and lead), ``rate_dz``: the play's slope."""
-    vg = p[L.P_VALVE_VELOCITY_GAIN]
-    if mode == L.CTRL_POSITION:
-        d0, d1, d2 = p[L.P_KV] / vg, p[L.P_K3] / vg, p[L.P_KACC] / vg
-    elif mode == L.CTRL_ACCEL:
-        d0, d1, d2 = 0.0, 0.0, p[L.P_KACC] / vg
-    else:
-        d0, d1, d2 = 0.0, 0.0, 0.0   # open loop: the current command bypasses the filter
+def _jacobian_filter_rows(p, J, nf, mode, t):
+    """The command filter's own rows (A) and, through the loop's command c0..c2 (C, C A, C A^2
+    times xf), the acceleration servo's integrator; the demand's slopes through c0..c2 are
+    :func:`drive_circuit.demand_slopes`'s."""
     accel = mode == L.CTRL_ACCEL and t < p[L.P_PF_TIME]
-    if accel:
-        imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
-        aw = p[L.P_AW_RATE] * vg * ((1.0 if -imax_u < u < imax_u else 0.0) - 1.0)
     for j in range(nf):
         col = L.Y_CF0 + j
         for i in range(nf):
             J[L.Y_CF0 + i, col] = p[L.P_CF_A + i * L.MAX_FILTER + j]
-        e0, e1, e2 = p[L.P_CF_C + j], p[L.P_CF_CA + j], p[L.P_CF_CA2 + j]
-        du = d0 * e0 + d1 * e1 + d2 * e2
         if accel:
-            J[L.Y_VDEM, col] = p[L.P_W0SQ] * e0 + p[L.P_K1D] * p[L.P_K3] * e1 + e2 + aw * du
-        if tp > 0.0:
-            J[L.Y_LEAD, col] = du / tp
-        di = g * du
-        if tc > 0.0:
-            J[L.Y_COIL, col] = di / tc
-            di = 0.0
-        if hw > 0.0:
-            J[L.Y_HYST, col] = rate_dz * di
-        else:
-            J[L.Y_VV, col] = w2 * di
+            J[L.Y_VDEM, col] = (p[L.P_W0SQ] * p[L.P_CF_C + j] + p[L.P_K1D] * p[L.P_K3] * p[L.P_CF_CA + j]
+                                + p[L.P_CF_CA2 + j])
 
 
 @_jit
@@ -821,9 +694,9 @@ def jacobian(t, y, p, J):
 def _jacobian_at_pressures(t, y, p, J):
     """df/dy of :func:`evaluate` with respect to the node pressures (equal to the pressure
     states above the cavitation floor)."""
-    X, V, P1, P2, P1L, P2L, XV, VV, Z, LEAD, HYST, PS, MIN, MOUT, VDEM, DPF = (
-        L.Y_X, L.Y_V, L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L, L.Y_XV, L.Y_VV, L.Y_Z, L.Y_LEAD, L.Y_HYST, L.Y_PS,
-        L.Y_M_IN, L.Y_M_OUT, L.Y_VDEM, L.Y_DPF)
+    X, V, P1, P2, P1L, P2L, XV, VV, Z, PS, MIN, MOUT, VDEM = (
+        L.Y_X, L.Y_V, L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L, L.Y_XV, L.Y_VV, L.Y_Z, L.Y_PS,
+        L.Y_M_IN, L.Y_M_OUT, L.Y_VDEM)
     x, v = y[X], y[V]
     p1, p2 = node_pressure(y[P1], p), node_pressure(y[P2], p)
     p1l, p2l = node_pressure(y[P1L], p), node_pressure(y[P2L], p)
@@ -837,115 +710,26 @@ def _jacobian_at_pressures(t, y, p, J):
     a1, a2 = p[L.P_AREA_CAP], p[L.P_AREA_ROD]
     a1c, a2c = p[L.P_AREA_CAP_CUSHION], p[L.P_AREA_ROD_CUSHION]
 
-    # controller: u(x, vdem, p1l, p2l), the acceleration servo's integrator, lead, current limit
-    du_x = du_p1l = du_p2l = du_vdem = du_dpf = 0.0
+    # controller (drive_circuit): the demand's slopes carried down the chain to the spool
     cmd0, cmd1, cmd2, _, _, _, _ = loop_command(t, y, p)
     xm, _, p1m, p2m = measured(t, x, 0.0, p1l, p2l, p)   # the noise is additive: the slopes are the true ones
-    u = demand(cmd0, cmd1, cmd2, xm, y[VDEM], y[DPF], p1m, p2m, p)
-    tau_d = p[L.P_DPF_TAU]
-    if tau_d > 0.0:
-        J[DPF, P1L] = a1 / tau_d
-        J[DPF, P2L] = -a2 / tau_d
-        J[DPF, DPF] = -1.0 / tau_d
+    u = DC.demand(cmd0, cmd1, cmd2, xm, v, y, p1m, p2m, p)
+    DC.feedback_filter_slopes(p, J)
     mode = int(p[L.P_CONTROL_MODE])
-    if mode == L.CTRL_POSITION or mode == L.CTRL_ACCEL:
-        vg = p[L.P_VALVE_VELOCITY_GAIN]
-        if mode == L.CTRL_POSITION:
-            du_x = -p[L.P_KV] / vg
-        else:
-            du_vdem = 1.0 / vg
-        kf = p[L.P_KFORCE] - (p[L.P_KDPF] if tau_d > 0.0 else 0.0)
-        du_p1l = kf * a1 / vg
-        du_p2l = -kf * a2 / vg
-        if tau_d > 0.0:
-            du_dpf = p[L.P_KDPF] / vg
-        if mode == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:
-            imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
-            aw = p[L.P_AW_RATE] * vg * ((1.0 if -imax_u < u < imax_u else 0.0) - 1.0)
-            J[VDEM, X] = -p[L.P_W0SQ]
-            J[VDEM, V] = -p[L.P_K1D]
-            J[VDEM, VDEM] = aw * du_vdem
-            J[VDEM, P1L] = aw * du_p1l
-            J[VDEM, P2L] = aw * du_p2l
-            J[VDEM, DPF] = aw * du_dpf
-    tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
-    lead = y[LEAD]
-    if tp > 0.0:
-        J[LEAD, X] = du_x / tp
-        J[LEAD, VDEM] = du_vdem / tp
-        J[LEAD, DPF] = du_dpf / tp
-        J[LEAD, P1L] = du_p1l / tp
-        J[LEAD, P2L] = du_p2l / tp
-        J[LEAD, LEAD] = -1.0 / tp
-        u_out = (tz / tp) * u + (1.0 - tz / tp) * lead
-        duo_u, duo_lead = tz / tp, 1.0 - tz / tp
-    else:
-        u_out = u
-        duo_u, duo_lead = 1.0, 0.0
-    imax = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
-    di = 1.0 if -imax < u_out < imax else 0.0
-    i_frac = min(max(u_out, -imax), imax)
-    failed = t >= p[L.P_PF_TIME]
-    if failed:
-        i_frac = p[L.P_PF_BIAS]
-        di = 0.0
-    # partials of i_frac with respect to states: via u (x, vdem, p1l, p2l) and lead
-    di_x, di_p1l, di_p2l, di_lead = di * duo_u * du_x, di * duo_u * du_p1l, di * duo_u * du_p2l, di * duo_lead
-    di_vdem = di * duo_u * du_vdem
-    di_dpf = di * duo_u * du_dpf
-    tc = p[L.P_COIL_TAU]
-    if tc > 0.0:  # the coil's lag: its row takes the demand's partials, the play and spool see the coil
-        COIL = L.Y_COIL
-        J[COIL, X] = di_x / tc
-        J[COIL, P1L] = di_p1l / tc
-        J[COIL, P2L] = di_p2l / tc
-        J[COIL, LEAD] = di_lead / tc
-        J[COIL, VDEM] = di_vdem / tc
-        J[COIL, DPF] = di_dpf / tc
-        J[COIL, COIL] = -1.0 / tc
-        i_frac = y[COIL]
-        di_x = di_p1l = di_p2l = di_lead = di_vdem = di_dpf = 0.0
-        di_coil = 1.0
-    else:
-        di_coil = 0.0
-
-    hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
-    hyst = y[HYST]
-    if hw > 0.0:
-        e = i_frac - hyst
-        dz_e = d_play_rate(e, hw)
-        rate = p[L.P_HYST_RATE]
-        J[HYST, X] = rate * dz_e * di_x
-        J[HYST, P1L] = rate * dz_e * di_p1l
-        J[HYST, P2L] = rate * dz_e * di_p2l
-        J[HYST, LEAD] = rate * dz_e * di_lead
-        J[HYST, VDEM] = rate * dz_e * di_vdem
-        J[HYST, DPF] = rate * dz_e * di_dpf
-        J[HYST, L.Y_COIL] = rate * dz_e * di_coil
-        J[HYST, HYST] = -rate * dz_e
-        dd_x = dd_p1l = dd_p2l = dd_lead = dd_vdem = dd_dpf = dd_coil = 0.0
-        dd_hyst = 1.0
-    else:
-        dd_x, dd_p1l, dd_p2l, dd_lead, dd_hyst, dd_vdem = di_x, di_p1l, di_p2l, di_lead, 0.0, di_vdem
-        dd_dpf, dd_coil = di_dpf, di_coil
-    dzone = 0.0 if failed else 1.0
+    if mode == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:
+        J[VDEM, X] = -p[L.P_W0SQ]
+        J[VDEM, V] = -p[L.P_K1D]
+    nf = int(p[L.P_CF_N])
+    if nf > 0:
+        _jacobian_filter_rows(p, J, nf, mode, t)
+    g = p[L.P_CHAIN_G:L.P_CHAIN_G + L.N_STATES]
+    DC.demand_slopes(p, g)
+    DC.chain_slopes(t, y, p, u, g, J, True)
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
     J[XV, VV] = 1.0
     J[VV, XV] = -wn * wn
     J[VV, VV] = -2.0 * zeta * wn
-    w2 = wn * wn * dzone
-    J[VV, X] = w2 * dd_x
-    J[VV, P1L] = w2 * dd_p1l
-    J[VV, P2L] = w2 * dd_p2l
-    J[VV, LEAD] = w2 * dd_lead
-    J[VV, HYST] = w2 * dd_hyst
-    J[VV, VDEM] = w2 * dd_vdem
-    J[VV, DPF] = w2 * dd_dpf
-    J[VV, L.Y_COIL] = w2 * dd_coil
-    nf = int(p[L.P_CF_N])
-    if nf > 0:
-        _jacobian_filter_columns(p, J, nf, mode, tp, di * duo_u, tc, hw, w2,
-                                 p[L.P_HYST_RATE] * d_play_rate(i_frac - hyst, hw) if hw > 0.0 else 0.0, u, t)
+    failed = t >= p[L.P_PF_TIME]
 
     # valve edges
     xs = min(max(xv, -1.0), 1.0)
@@ -1225,9 +1009,8 @@ def dfdt_full(t, y, p, ft):
             ft[L.Y_CF0 + i] = p[L.P_CF_B + i] * u1_raw
     x, p1l, p2l = y[L.Y_X], node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
     xm, _, p1m, p2m = measured(t, x, 0.0, p1l, p2l, p)
-    u = demand(c0, c1, c2, xm, y[L.Y_VDEM], y[L.Y_DPF], p1m, p2m, p)
+    u = DC.demand(c0, c1, c2, xm, y[L.Y_V], y, p1m, p2m, p)
     mode = int(p[L.P_CONTROL_MODE])
-    vg = p[L.P_VALVE_VELOCITY_GAIN]
     # the transducer noise's rates: position (and the velocity derived from it), the two pressures
     nxd = nxdd = dfm = 0.0
     nn = int(p[L.P_NOISE_N])
@@ -1235,20 +1018,11 @@ def dfdt_full(t, y, p, ft):
         _, nxd, nxdd = multisine(t, p, L.P_NOISE_X, nn)
         dfm = (multisine(t, p, L.P_NOISE_P1, nn)[1] * p[L.P_AREA_CAP]
                - multisine(t, p, L.P_NOISE_P2, nn)[1] * p[L.P_AREA_ROD])   # measured force's rate
-        if p[L.P_DPF_TAU] > 0.0:
-            ft[L.Y_DPF] = dfm / p[L.P_DPF_TAU]
-    kf = p[L.P_KFORCE] - (p[L.P_KDPF] if p[L.P_DPF_TAU] > 0.0 else 0.0)
-    if mode == L.CTRL_POSITION:
-        du = (p[L.P_KV] * (r1 - nxd) + p[L.P_K3] * r2 + p[L.P_KACC] * r3 + kf * dfm) / vg
-    elif mode == L.CTRL_ACCEL:
-        du = (p[L.P_KACC] * r3 + kf * dfm) / vg
-        if t < p[L.P_PF_TIME]:
-            imax_u = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
-            sat = 1.0 if -imax_u < u < imax_u else 0.0
-            ft[L.Y_VDEM] = (r3 + p[L.P_W0SQ] * (r1 - nxd) + p[L.P_K1D] * (p[L.P_K3] * r2 - nxdd)
-                            + p[L.P_AW_RATE] * vg * (sat - 1.0) * du)
-    else:
-        du = r1
+        for row, tau in ((L.Y_DPF, p[L.P_DPF_TAU]), (L.Y_OSC, p[L.P_OSC_TAU])):
+            if tau > 0.0:
+                ft[row] = dfm / tau
+    if mode == L.CTRL_ACCEL and t < p[L.P_PF_TIME]:   # the integrator's direct terms (its anti-windup: below)
+        ft[L.Y_VDEM] = r3 + p[L.P_W0SQ] * (r1 - nxd) + p[L.P_K1D] * (p[L.P_K3] * r2 - nxdd)
     mass = p[L.P_MASS]
     if p[L.P_N_FORCE_TABLE] > 0:
         dt = 1.4901161193847656e-08 * max(abs(t), 1.0)
@@ -1266,27 +1040,10 @@ def dfdt_full(t, y, p, ft):
         for k in range(n):
             ft[k] += jf[k, L.Y_PS] * dps
         ft[L.Y_PS] = 0.0
-    if t >= p[L.P_PF_TIME]:
-        return  # no current: the command no longer reaches the valve
-    tz, tp = p[L.P_LEAD_TZ], p[L.P_LEAD_TP]
-    if tp > 0.0:
-        ft[L.Y_LEAD] = du / tp
-        u_out = (tz / tp) * u + (1.0 - tz / tp) * y[L.Y_LEAD]
-        duo = (tz / tp) * du
-    else:
-        u_out, duo = u, du
-    imax = p[L.P_MAX_CURRENT] / p[L.P_RATED_CURRENT]
-    if not (-imax < u_out < imax):
-        return  # current limited
-    if p[L.P_COIL_TAU] > 0.0:
-        ft[L.Y_COIL] = duo / p[L.P_COIL_TAU]
-        return  # the coil's lag: the play and spool see its state, not the demand
-    hw = 0.5 * max(p[L.P_HYSTERESIS], p[L.P_THRESHOLD])
-    if hw > 0.0:
-        ft[L.Y_HYST] = p[L.P_HYST_RATE] * d_play_rate(u_out - y[L.Y_HYST], hw) * duo
-    else:
-        wn = p[L.P_VALVE_WN]
-        ft[L.Y_VV] = wn * wn * duo
+    # the demand's rate down the drive chain (lead stages, current limit, coil, play, spool)
+    g = p[L.P_CHAIN_G:L.P_CHAIN_G + 1]
+    g[0] = DC.demand_rate(p, r1, r2, r3, nxd, dfm)
+    DC.chain_slopes(t, y, p, u, g, ft.reshape((L.N_STATES, 1)), False)
 
 
 @dfdt_function(allocation_free=True)

@@ -32,6 +32,9 @@ STATE_NAMES = (
     "vdem",     # velocity demand integrated by the acceleration servo (seed 000 §6.7), m/s
     "dpf",      # low-passed load force of the dynamic pressure feedback (seed 000 eq. 6.23), N
     "coil",     # torque-motor coil current, fraction of rated current (seed 000 §2.3.5, §6.7; Table 5.1 coil)
+    "lead2",    # second lead stage's state (seed 000 eq. 6.21: a double lead), valve command units
+    "acf",      # low-passed piston velocity of the acceleration feedback (seed 000 §6.2), m/s
+    "osc",      # low-passed load force of the oil-stiffness compensation (seed 000 eq. 6.19), N
     # states of the analog command filter (seed 000 §6.7: fifth-order elliptic filters on the computer
     # outputs), controllable canonical form of scipy.signal.tf2ss, at most MAX_FILTER of them
     "cf0", "cf1", "cf2", "cf3", "cf4", "cf5", "cf6",
@@ -56,6 +59,9 @@ Y_M_OUT: int
 Y_VDEM: int
 Y_DPF: int
 Y_COIL: int
+Y_LEAD2: int
+Y_ACF: int
+Y_OSC: int
 Y_CF0: int
 #: Largest order of the command filter.
 MAX_FILTER = 7
@@ -129,6 +135,12 @@ _PARAMS = (
     # dynamic pressure feedback (seed 000 eq. 6.23): velocity demand less kdpf (F - dpf), dpf the load
     # force low-passed with time constant dpf_tau (0: off), i.e. kdpf F tau s / (1 + tau s)
     ("kdpf", 1), ("dpf_tau", 1),
+    # acceleration feedback (seed 000 §6.2): velocity demand less kacf a_m, a_m = (v - acf) / acf_tau the
+    # piston acceleration through the accelerometer's first-order bandwidth (acf_tau 0: off)
+    ("kacf", 1), ("acf_tau", 1),
+    # oil-stiffness compensation (seed 000 eq. 6.19, H_c1 = s / (K_v C_o)): velocity demand plus
+    # kosc dF/dt, through a first-order roll-off, kosc (F - osc) / osc_tau (osc_tau 0: off)
+    ("kosc", 1), ("osc_tau", 1),
     # servo amplifier and torque-motor coil: the coil current lags the amplifier's demand with time
     # constant coil_tau (0: an ideal current source, the current feedback of seed 000 §6.7; L / R with
     # a voltage amplifier, no current feedback; 1 / w_c for a current loop of finite bandwidth w_c)
@@ -146,6 +158,7 @@ _PARAMS = (
     ("ps_column", 1),               # 1 while df/dt asks the Jacobian for the supply pressure's column (the ripple)
     ("valve_velocity_gain", 1),     # no-load velocity per unit spool opening (for the loop scaling)
     ("lead_tz", 1), ("lead_tp", 1),
+    ("lead2_tz", 1), ("lead2_tp", 1),   # the second stage of the double lead (seed 000 eq. 6.21; tp 0: none)
     # command
     ("cmd_type", 1),                # 0 constant, 1 step, 2 ramp, 3 sine, 4 chirp, 5 table, 6 external
     ("cmd_offset", 1), ("cmd_amplitude", 1), ("cmd_t0", 1), ("cmd_f0", 1), ("cmd_f1", 1),
@@ -162,6 +175,7 @@ _PARAMS = (
     # and scratch space for the full state, its derivative and the full Jacobian
     ("n_active", 1), ("active", N_STATES), ("bookkeeping", 1),
     ("y_full", N_STATES), ("d_full", N_STATES), ("j_full", N_STATES * N_STATES),
+    ("chain_g", N_STATES),          # scratch: the demand's slopes carried down the controller chain
 )
 
 PARAM_SLICES: dict[str, slice] = {}

@@ -26,7 +26,7 @@ from hydroservo.simulation.solver_types import continue_at_event
 STATE_UNITS = {
     "x": "m", "v": "m/s", "p1": "Pa", "p2": "Pa", "p1l": "Pa", "p2l": "Pa", "xv": "", "vv": "1/s",
     "z": "m", "lead": "", "hyst": "", "ps": "Pa", "m_in": "kg", "m_out": "kg", "vdem": "m/s", "dpf": "N",
-    "coil": "",
+    "coil": "", "lead2": "", "acf": "m/s", "osc": "N",
     **{f"cf{j}": "" for j in range(L.MAX_FILTER)},   # command-filter states (scaled: peak 1 per unit input)
 }
 AUX_UNITS = {
@@ -143,6 +143,7 @@ def tolerances(ch: Channel, rtol: float) -> np.ndarray:
         "x": stroke, "v": v_scale, "p1": ps, "p2": ps, "p1l": ps, "p2l": ps, "xv": 1.0,
         "vv": ch.get("valve_wn"), "z": 1e-5, "lead": 1.0, "hyst": 1.0, "ps": ps, "m_in": oil, "m_out": oil,
         "vdem": v_scale, "dpf": ps * ch.get("area_cap"), "coil": 1.0,
+        "lead2": 1.0, "acf": v_scale, "osc": ps * ch.get("area_cap"),
         **{f"cf{j}": stroke for j in range(L.MAX_FILTER)},
     }
     return np.array([rtol * scale[n] for n in L.STATE_NAMES])
@@ -232,9 +233,12 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
     y[L.Y_PS] = ps
     work = ch.copy()
     work.set("lead_tp", 0.0)
+    work.set("lead2_tp", 0.0)
     work.set("hysteresis", 0.0)
     work.set("threshold", 0.0)
     work.set("dpf_tau", 0.0)   # the dynamic pressure feedback passes nothing at rest: off in the solve, set below
+    work.set("osc_tau", 0.0)   # nor do the oil-stiffness compensation (a derivative) and the
+    work.set("acf_tau", 0.0)   # acceleration feedback
     work.set("coil_tau", 0.0)  # at rest the coil carries the demand: the ideal source in the solve, set below
     work.set("cf_n", 0)        # at rest the command filter passes its input: bypassed in the solve, set below
     if hold:  # the loop holds the load at x0: a constant position command there
@@ -297,15 +301,17 @@ def equilibrium(ch: Channel, x0: float, t: float = 0.0, hold: bool = True, v0: f
         d = np.empty(L.N_STATES)
         M.evaluate(t, y, work.p, d, aux, True)
         i_frac = aux[L.A_CURRENT] / ch.get("rated_current")
-        y[L.Y_LEAD] = i_frac
+        y[L.Y_LEAD] = y[L.Y_LEAD2] = i_frac
         y[L.Y_HYST] = i_frac
         y[L.Y_COIL] = i_frac
     # the command filter at rest under the held command
     nf = int(ch.get("cf_n"))
     if nf > 0:
         y[L.Y_CF0:L.Y_CF0 + nf] = steady_state(ch.p, x0 if hold else ch.get("cmd_offset"))
-    # the dynamic pressure feedback's low-pass holds the steady load force
-    y[L.Y_DPF] = M.node_pressure(y[L.Y_P1L], ch.p) * a1 - M.node_pressure(y[L.Y_P2L], ch.p) * a2
+    # the low-passes of the dynamic pressure feedback and the oil-stiffness compensation hold the
+    # steady load force, the acceleration feedback's the steady velocity
+    y[L.Y_DPF] = y[L.Y_OSC] = M.node_pressure(y[L.Y_P1L], ch.p) * a1 - M.node_pressure(y[L.Y_P2L], ch.p) * a2
+    y[L.Y_ACF] = y[L.Y_V]
     return y
 
 

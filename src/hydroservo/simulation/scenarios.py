@@ -513,7 +513,8 @@ def _cushion_drop(ch, a, opts):
     # start exactly at the entry, spool open, pressures steady for that motion
     y0 = np.zeros(L.N_STATES)
     y0[L.Y_X], y0[L.Y_V] = x_entry, sign * v_in
-    y0[L.Y_XV] = y0[L.Y_LEAD] = y0[L.Y_HYST] = y0[L.Y_COIL] = sign * imax
+    y0[L.Y_XV] = y0[L.Y_LEAD] = y0[L.Y_LEAD2] = y0[L.Y_HYST] = y0[L.Y_COIL] = sign * imax
+    y0[L.Y_ACF] = sign * v_in   # the accelerometer path at the steady entry speed (open loop: unused)
     y0[L.Y_PS] = ch.get("supply_pressure")
     y0 = _steady_moving(ch, y0)
     if a["drive"] == "approach":
@@ -531,7 +532,7 @@ def _approach_opening(ch: Channel, y0: np.ndarray, sign: float, accel: float, im
     from hydroservo.simulation.run import _derivs
 
     idx = [L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L]
-    spool = [L.Y_XV, L.Y_LEAD, L.Y_HYST, L.Y_COIL]
+    spool = [L.Y_XV, L.Y_LEAD, L.Y_LEAD2, L.Y_HYST, L.Y_COIL]
     ps = max(ch.get("supply_pressure"), 1e5)
 
     def state(u):

@@ -30,7 +30,12 @@ chromium:
 		|| echo "note: chromium could not be installed; the report's browser test will be skipped"
 
 
+# the compiled kernels are built once, one family per core, before the test workers start (each
+# worker would otherwise compile the same kernels at once)
+KERNEL_INPUTS := examples/cae-series500.toml examples/cae-series500-platform.toml examples/direct-drive-servovalve.toml
+
 test: $(STAMP) chromium
+	$(PY) -m hydroservo.simulation.precompile $(KERNEL_INPUTS)
 	$(PY) -m pytest -n 2 -q
 
 test-fast: $(STAMP)

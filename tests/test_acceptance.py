@@ -145,12 +145,35 @@ def test_suite_quick_results(model):
 
 def test_conventional_seals_give_a_larger_turnaround_bump(model):
     """Seed 000 §3: the hydrostatic jack (about 38 lbf friction) against a conventional one
-    (about 300 lbf): the reversal bump grows (1.4 times with the acceleration servo: its integral
-    action on the error and its pressure feedback take up part of the friction step)."""
+    (about 300 lbf): the reversal bump grows (about twice in the quick heave run, through the drive
+    chain; the acceleration servo's integral action and its pressure feedback take up part of the
+    friction step)."""
     cmp = compare(model, variants=("as-designed", "conventional"), tests=("turnaround-bump",), quick=True)
     hyd = cmp["as-designed"]["summary"]["turnaround_bump_g"]
     conv = cmp["conventional"]["summary"]["turnaround_bump_g"]
     assert conv > 1.25 * hyd
+
+
+def test_noise_runs_are_computer_generated_and_the_filter_removes_the_iteration_noise(model):
+    """Seed 000 §7.1: the noise runs' 0.5 Hz sine comes from the host computer, and the fifth-order
+    10 Hz filter is there 'to eliminate computer iteration noise'.  0.5 Hz heave, 3.8 cm, through the
+    example's [cueing.drive] (30 Hz frames, 12-bit D/A): without the filter the D/A staircase leaves
+    several times the noise of the exact sine; with it and a fine D/A (24 bits) the noise is the exact
+    sine's; the example's 12 bits add their quantisation steps."""
+    from hydroservo.acceptance import runs as R
+    from hydroservo.platform.cue import platform_cueing
+
+    drive = platform_cueing(model.platform).drive
+    assert (drive.frame_rate, drive.bits, drive.filter) == (30.0, 12, "elliptic")
+
+    def noise_rms(d):
+        r, t0 = R.sine_run(model, 2, 0.0381, 0.5, periods=2, rate=1000.0, drive=d)
+        return S.noise_analysis(r.t[:r.n_valid], R.axis_acceleration(r, 2), 0.5, t0)["noise_rms"]
+
+    exact = noise_rms(None)
+    assert noise_rms(drive.model_copy(update={"filter": "none"})) > 4 * exact
+    assert noise_rms(drive.model_copy(update={"bits": 24})) == pytest.approx(exact, rel=0.05)
+    assert noise_rms(drive) > 1.2 * exact
 
 
 def test_cli_platform_test_json_contract(tmp_path):

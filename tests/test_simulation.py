@@ -548,3 +548,12 @@ def test_results_outside_the_sampling_or_the_model_warn():
     r = simulate(hop, "chirp", {"amplitude": "0.05 m", "f0": "0.5 Hz", "f1": "10.5 Hz", "position": "0.15 m"}, rtol=1e-5)
     assert r.metrics["min_chamber_pressure"] < -101325.0
     assert any("below vacuum" in w for w in r.warnings)
+
+
+def test_precompile_reports_a_job_it_cannot_run(tmp_path):
+    """`python -m hydroservo.simulation.precompile`: a job whose input cannot be read says so
+    (its kernels then compile on first use) instead of failing the others."""
+    from hydroservo.simulation.precompile import precompile
+
+    took = precompile({"channel": str(tmp_path / "missing.toml")}, processes=1)
+    assert took["channel"].startswith("not compiled") and "missing.toml" in took["channel"]

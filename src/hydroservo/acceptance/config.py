@@ -6,6 +6,8 @@ every value can be overridden in the platform file, as quantity strings.
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import BaseModel, ConfigDict, Field
 
 from hydroservo.design.quantity import q, q_list
@@ -37,6 +39,10 @@ class AcceptanceConfig(BaseModel):
     # test settings (seed 000 §7.1)
     noise_frequency: q("Hz") = Field(0.5, description="frequency of the noise and turn-around-bump runs (§7.1: 0.5 Hz)")
     noise_amplitudes: q_list("") = Field([0.05, 0.2], description="noise runs: amplitudes as fractions of each axis's excursion")
+    noise_command: Literal["drive", "exact"] = Field(
+        "drive", description="the noise runs' sine: 'drive' computer-generated, through the host frames, D/A steps and "
+                             "command filter of [cueing.drive] (§7.1: the filter is there 'to eliminate computer "
+                             "iteration noise'); 'exact' the analytic sine, without digital noise")
     df_frequencies: q_list("Hz") = Field([0.5, 1.0, 2.0, 5.0, 10.0], description="describing-function frequencies")
     df_amplitudes: q_list("") = Field([0.02, 0.1], description="describing-function amplitudes as fractions of each "
                                                               "axis's acceleration-limited amplitude at the frequency")

@@ -100,16 +100,33 @@ def axis_limits(model: PlatformModel) -> AxisLimits:
 
 
 def sine_run(model: PlatformModel, axis: int, amplitude: float, frequency: float, periods: int = 3,
-             rate: float | None = None, rtol: float = 1e-6, scenario: str = "sine") -> tuple[PlatformResult, float]:
+             rate: float | None = None, rtol: float = 1e-6, scenario: str = "sine",
+             drive=None) -> tuple[PlatformResult, float]:
     """Faded sine of one axis about neutral (cosine fade over one period, then ``periods``
-    whole periods).  Returns the result and the time the analysis window starts."""
+    whole periods).  Returns the result and the time the analysis window starts.  ``drive``
+    (a :class:`hydroservo.cueing.config.Drive`): the sine computer-generated, as the seed's
+    tests drove the hardware (§7.1) -- sampled at the host's frames, quantised by the D/A, held
+    and passed through the command filter (:func:`hydroservo.cueing.drive.command_chain`) -- on a
+    table of the output rate; None: the exact sine."""
     m = model.copy()
     amp = np.zeros(6)
     amp[axis] = amplitude
-    m.sine(np.zeros(6), amp, frequency, fade=1.0 / frequency)
     t_end = (1 + periods) / frequency
     rate = rate or max(200.0, 40.0 * frequency)
     t = np.linspace(0.0, t_end, int(round(t_end * rate)) + 1)
+    if drive is None:
+        m.sine(np.zeros(6), amp, frequency, fade=1.0 / frequency)
+    else:
+        from hydroservo.cueing.drive import command_chain
+        from hydroservo.simulation.channel_model import waveform
+        from hydroservo.simulation.layout import CMD_SINE
+
+        # the same faded sine as the exact run (the channel kernel's waveform), then the chain
+        w = np.array([waveform(tk, CMD_SINE, 0.0, 1.0, 0.0, frequency, 0.0, 0.0, 1.0 / frequency) for tk in t])
+        pose, acc = np.zeros((len(t), 6)), np.zeros((len(t), 6))
+        pose[:, axis], acc[:, axis] = amplitude * w[:, 0], amplitude * w[:, 2]
+        dc = command_chain(t, pose, acc, drive, t_out=t)
+        m.table(t, dc.pose, dc.rate, dc.accel)
     y0 = m.equilibrium()
     return run_platform(m, y0, t_end, t, rtol=rtol, scenario=scenario), 1.0 / frequency
 

@@ -174,12 +174,17 @@ def _noise_runs(ctx: Context) -> dict:
     f = cfg.noise_frequency
     res = {}
     pilot = ctx.model.platform.pilot
+    drive = None
+    if cfg.noise_command == "drive":
+        from hydroservo.platform.cue import platform_cueing
+
+        drive = platform_cueing(ctx.model.platform).drive
     for k in ctx.axes:
         rows = []
         for frac in cfg.noise_amplitudes[: (1 if ctx.quick else None)]:
             # a fraction of the excursion, kept inside the velocity / acceleration limits at f
             amp = min(frac * ctx.limits.excursion[k], 0.9 * ctx.limits.amplitude(k, f))
-            r, t0 = R.sine_run(ctx.model, k, amp, f, periods=2, rate=1000.0)
+            r, t0 = R.sine_run(ctx.model, k, amp, f, periods=2, rate=1000.0, drive=drive)
             t = r.t[:r.n_valid]
             a = R.axis_acceleration(r, k)
             na = S.noise_analysis(t, a, f, t0)
@@ -345,8 +350,10 @@ def latency(ctx: Context) -> TestResult:
     lim = ctx.config.latency_budget
     return TestResult("latency", bool(metrics["total"] <= lim), metrics, {"latency_budget": lim},
                       notes=["servo latency = time to 50 % of a heave acceleration-command step; the seed's 68 ms "
-                             "hardware delay included its elliptic filter, so it compares with filter_plus_servo "
-                             "(summed) and filtered_step_delay_50pct (simulated with the filter in circuit)"])
+                             "hardware delay (Fig. 7.20, an impulse response) included its elliptic filter, so it "
+                             "compares with filtered_impulse_delay_5pct (simulated with the filter in circuit); "
+                             "filter_plus_servo, the sum of the filter's DC group delay and the servo latency, "
+                             "overstates it"])
 
 
 @acceptance_test("leg-balance")

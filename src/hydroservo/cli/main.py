@@ -1381,8 +1381,10 @@ def _headline(r) -> str:
                 f"-90 deg {_fmt(ar['phase_90_frequency'])} Hz, spurious {m['spurious_acceleration']['peak'] / 9.80665:.4f} g, "
                 f"latency {1e3 * m['latency']['total']:.0f} ms" + (f"; failed: {', '.join(bad)}" if bad else ""))
     if r.name == "latency":
-        return (f"servo {1e3 * m['servo_latency']:.1f} ms, filter + servo {1e3 * m['filter_plus_servo']:.1f} ms "
-                f"(seed hardware 68 ms), total {1e3 * m['total']:.0f} ms")
+        imp = m.get("filtered_impulse_delay_5pct")
+        hw = (f"impulse delay through the filter {1e3 * imp:.1f} ms" if imp is not None
+              else f"filter + servo {1e3 * m['filter_plus_servo']:.1f} ms")
+        return f"servo {1e3 * m['servo_latency']:.1f} ms, {hw} (seed hardware 68 ms), total {1e3 * m['total']:.0f} ms"
     if r.name == "turnaround-bump":
         return ", ".join(f"{k} {v:.4f} g" for k, v in m["bump_g"].items())
     if r.name == "noise":

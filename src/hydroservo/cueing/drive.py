@@ -131,8 +131,8 @@ def latency_budget(config=None, *, servo_delay: float, cueing_delay: float = 0.0
     (seed 000 §7.1: 150 ms).  ``servo_delay`` is the delay of the jacks alone (measured on the
     platform simulation); note that the seed's "delay in the Series 500 motion system hardware
     ... approximately 68 msec" was measured with the elliptic filter in circuit, so it compares
-    with command_filter + servo, not with servo alone.  Returns the stages, the total, the
-    margin and ``passed``."""
+    with the jacks' delay through the filter (the acceptance latency test simulates it), not with
+    servo alone.  Returns the stages, the total, the margin and ``passed``."""
     for name, v in (("servo_delay", servo_delay), ("cueing_delay", cueing_delay), ("limit", limit)):
         if not (math.isfinite(v) and v >= 0):
             raise InputError(name, v, "must be a finite, non-negative time in s")

@@ -4,11 +4,12 @@ numba compiles each kernel on its first use and caches it beside the sources (``
 :mod:`hydroservo.simulation.cache_guard` keeps that cache consistent).  On a fresh installation
 that is minutes of compilation on a small machine, and parallel processes that start cold --
 the test suite's workers, a Dask study's workers -- each compile the same kernels at once.
-``python -m hydroservo.simulation.precompile DESIGN PLATFORM VALVE`` compiles them once,
-one kernel family per process: the single channel (Rosenbrock and BDF kernels, its Jacobian
-for linearisation), the six-jack platform (its Rosenbrock kernel and Jacobian), the
-direct-drive valve of seed 002.  Each job runs a few milliseconds of simulated time; what it
-computes is discarded.
+``python -m hydroservo.simulation.precompile DESIGN PLATFORM VALVE`` compiles each kernel once,
+in two stages of independent jobs run side by side: first the channel model's entry points
+(compiled when its module is imported, and needed by everything after) beside the direct-drive
+valve of seed 002; then the channel's solver kernels (Rosenbrock and BDF, its Jacobian for
+linearisation) beside the six-jack platform's (its right-hand side, solver kernel and modal
+analysis).  Each job runs a few milliseconds of simulated time; what it computes is discarded.
 """
 
 from __future__ import annotations
@@ -53,7 +54,13 @@ def _valve(path: str) -> None:
     ddv.simulate(ddv.DDVParameters.from_design(load_design(path)), t_end=0.002, dt_out=1e-4, steps=[(0.0005, 0.25)])
 
 
-JOBS = {"channel": _channel, "platform": _platform, "valve": _valve}
+def _channel_model(_path: str) -> None:
+    import hydroservo.simulation.channel_model  # noqa: F401  (its entry points compile on import)
+
+
+JOBS = {"channel-model": _channel_model, "channel": _channel, "platform": _platform, "valve": _valve}
+#: jobs of one stage run side by side; a stage starts when the one before it has finished
+STAGES = (("channel-model", "valve"), ("channel", "platform"))
 
 
 def _run(job: str, path: str) -> tuple[str, float | str]:
@@ -67,14 +74,19 @@ def _run(job: str, path: str) -> tuple[str, float | str]:
 
 
 def precompile(paths: dict[str, str], processes: int = 2) -> dict[str, float | str]:
-    """Run the jobs named in ``paths`` ({job: file}) on ``processes`` fresh processes; the
-    seconds each took (or why it could not run)."""
+    """Run the jobs named in ``paths`` ({job: file}: channel, platform, valve), stage by stage
+    (:data:`STAGES`), on ``processes`` fresh processes; the seconds each took (or why it could
+    not run)."""
     from hydroservo.simulation.cache_guard import ensure_consistent_cache
 
     ensure_consistent_cache()   # once, before the processes read and write the cache
+    paths = {"channel-model": "", **paths} if "channel" in paths or "platform" in paths else dict(paths)
+    took: dict[str, float | str] = {}
     with ProcessPoolExecutor(max_workers=processes, mp_context=get_context("spawn")) as pool:
-        futures = [pool.submit(_run, job, path) for job, path in paths.items()]
-        return dict(f.result() for f in futures)
+        for stage in STAGES:
+            futures = [pool.submit(_run, job, paths[job]) for job in stage if job in paths]
+            took.update(f.result() for f in futures)
+    return took
 
 
 def main(argv: list[str] | None = None) -> int:

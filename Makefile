@@ -35,7 +35,7 @@ chromium:
 KERNEL_INPUTS := examples/cae-series500.toml examples/cae-series500-platform.toml examples/direct-drive-servovalve.toml
 
 test: $(STAMP) chromium
-	$(PY) -m hydroservo.simulation.precompile $(KERNEL_INPUTS)
+	$(PY) -m hydroservo.precompile $(KERNEL_INPUTS)
 	$(PY) -m pytest -n 2 -q
 
 test-fast: $(STAMP)

@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_studies.py [--points 200] [--json]
 
 (the same as ``hydroservo bench --case study-throughput``; the logic is in
-hydroservo.studies.bench)
+hydroservo.bench.studies)
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ def main(argv=None) -> int:
     ap.add_argument("--points", type=int, default=200)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
-    from hydroservo.studies.bench import study_throughput
+    from hydroservo.bench.studies import study_throughput
 
     res = study_throughput(a.points)
     if a.json:

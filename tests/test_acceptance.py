@@ -161,7 +161,7 @@ def test_noise_runs_are_computer_generated_and_the_filter_removes_the_iteration_
     several times the noise of the exact sine; with it and a fine D/A (24 bits) the noise is the exact
     sine's; the example's 12 bits add their quantisation steps."""
     from hydroservo.acceptance import runs as R
-    from hydroservo.platform.cue import platform_cueing
+    from hydroservo.cueing.platform_run import platform_cueing
 
     drive = platform_cueing(model.platform).drive
     assert (drive.frame_rate, drive.bits, drive.filter) == (30.0, 12, "elliptic")

@@ -11,7 +11,7 @@ import pytest
 from scipy.optimize import brentq
 
 from hydroservo.calcs import beam as bm
-from hydroservo.calcs import registry
+from hydroservo.calcs import lookup
 from hydroservo.errors import CalculationError, InputError
 
 IN = 0.0254
@@ -185,7 +185,7 @@ S500 = dict(tube_length=81 * IN, rod_length=73 * IN, tube_outside_diameter=4.5 *
 
 
 def test_stepped_column_series500_lies_between_rod_only_columns():
-    out = registry.get("stepped_column").run_si(**S500, pin_length=146 * IN, rod_yield_strength=85000 * PSI,
+    out = lookup.get("stepped_column").run_si(**S500, pin_length=146 * IN, rod_yield_strength=85000 * PSI,
                                                 load=6400 * LBF, initial_deflection=0.030 * IN)
     ei_rod = 30e6 * PSI * math.pi / 64 * ((2.5 * IN) ** 4 - (0.78 * IN) ** 4)
     p = out["column.elastic_critical_load"]
@@ -219,7 +219,7 @@ def test_actuator_crookedness_moment_between_the_two_lines_of_action():
 
 
 def test_stepped_column_zero_crookedness():
-    out = registry.get("stepped_column").run_si(**S500, pin_length=146 * IN, rod_yield_strength=85000 * PSI,
+    out = lookup.get("stepped_column").run_si(**S500, pin_length=146 * IN, rod_yield_strength=85000 * PSI,
                                                 load=6400 * LBF)
     assert out["column.max_bending_moment"] == 0.0 and out["column.amplification"] == 1.0
 
@@ -229,7 +229,7 @@ def test_lateral_modes_calc_uses_the_oil_column_relation():
 
     a1 = math.pi / 4 * (3.5 * IN) ** 2
     a2 = a1 - math.pi / 4 * (2.5 * IN) ** 2
-    out = registry.get("lateral_modes").run_si(
+    out = lookup.get("lateral_modes").run_si(
         **S500, pin_length_retracted=92 * IN, pin_length_neutral=119 * IN, pin_length_extended=146 * IN,
         tube_mass=30.0, rod_mass=40.0, oil_density=875.0, bulk_modulus=150000 * PSI, stroke=52 * IN,
         rod_end_line_volume=50 * IN**3, load_mass=1687.0)

@@ -13,7 +13,7 @@ import pytest
 
 import hydroservo.simulation.ddv  # noqa: F401  (registers calc ddv_response)
 from hydroservo import units
-from hydroservo.calcs import registry
+from hydroservo import catalogue
 from hydroservo.design import load_design
 from hydroservo.errors import InputError
 from hydroservo.fluids.bulk_modulus import P_ATM, mixture_bulk_modulus_scalar
@@ -32,7 +32,7 @@ def _seed_case() -> dict:
 
 @pytest.fixture(scope="module")
 def seed_params() -> D.DDVParameters:
-    spec = registry.get("ddv_response")
+    spec = catalogue.get("ddv_response")
     si = spec.convert_inputs(_seed_case()["inputs"])
     return D.DDVParameters.from_inputs(**{k: si[k] for k in (
         "rated_flow", "supply_pressure", "spool_force", "spool_stroke", "diametral_clearance", "underlap_per_land",
@@ -45,7 +45,7 @@ def seed_runs(seed_params):
 
 
 def test_seed_case_passes_through_the_registry():
-    registry.run("ddv_response", _seed_case()["inputs"])  # warm the numba cache
+    catalogue.run("ddv_response", _seed_case()["inputs"])  # warm the numba cache
     t0 = time.perf_counter()
     res = C.run_case(_seed_case())
     wall = time.perf_counter() - t0
@@ -86,7 +86,7 @@ def test_steady_flow_at_full_current_is_the_orifice_law(seed_params, seed_runs):
     x, p1, p2 = run.column("x")[k], run.column("p1")[k], run.column("p2")[k]
     ps, pr = seed_params.supply_pressure, seed_params.return_pressure
     # the seed's constant, from the registered orifice_constant calc (one physics)
-    k158 = registry.run("orifice_constant", {"fluid": "MIL-H-5606"})["fluid.orifice_constant"]
+    k158 = catalogue.run("orifice_constant", {"fluid": "MIL-H-5606"})["fluid.orifice_constant"]
     assert k158 == pytest.approx(units.parse("158 in^2/s/lbf^0.5", "m**2/s/N**0.5"), rel=2e-3)
     W, cr, u, cd = seed_params.area_gradient, seed_params.radial_clearance, seed_params.underlap[0], 0.61
     a_open = W * math.hypot(x + u, cr)                 # eq. 11, land 1 (P -> C1)
@@ -192,15 +192,15 @@ def test_bad_inputs_name_the_field():
     inputs = dict(_seed_case()["inputs"])
     inputs["diametral_clearance"] = "-0.0005 in"
     with pytest.raises(InputError, match="diametral_clearance"):
-        registry.run("ddv_response", inputs)
+        catalogue.run("ddv_response", inputs)
     inputs = dict(_seed_case()["inputs"], underlap_per_land="0.03 in")
     with pytest.raises(InputError, match="underlap"):
-        registry.run("ddv_response", inputs)
+        catalogue.run("ddv_response", inputs)
     inputs = dict(_seed_case()["inputs"], fluid="MIL-H-5607x")
     with pytest.raises(InputError, match="fluid"):
-        registry.run("ddv_response", inputs)
+        catalogue.run("ddv_response", inputs)
     with pytest.raises(InputError, match="slot_width"):
-        registry.run("ddv_response", dict(_seed_case()["inputs"], slot_width="0.22 psi"))
+        catalogue.run("ddv_response", dict(_seed_case()["inputs"], slot_width="0.22 psi"))
     with pytest.raises(InputError, match="overrides"):
         D.simulate(D.DDVParameters.from_design(load_design(EXAMPLE)), t_end=1e-3, dt_out=1e-4, overrides={"nope": 1.0})
 

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from hydroservo.calcs import registry
+from hydroservo.calcs import lookup
 from hydroservo.linear import linearize, natural_frequency_curve
 from hydroservo.linear.describing import simulated_response
 from hydroservo.linear.linearize import bandwidths, margins
@@ -28,7 +28,7 @@ def test_blocked_port_mode_is_the_oil_column_frequency(s500):
     osc = [m for m in lm.modes() if m["oscillatory"]]
     d = s500.cylinder
     floor = 2e-6  # the simulator's chamber and port node volume floors on each side
-    out = registry.get("oil_column").run_si(
+    out = lookup.get("oil_column").run_si(
         bulk_modulus=150000 * 6894.757293168, cap_area=math.pi / 4 * 3.5**2 * 0.0254**2,
         rod_end_area=math.pi / 4 * (3.5**2 - 2.5**2) * 0.0254**2, stroke=d.stroke,
         cap_end_line_volume=floor, rod_end_line_volume=50 * 0.0254**3 + floor,
@@ -60,7 +60,7 @@ def test_linearised_mode_matches_analytic_linear_model(ind):
     from hydroservo.simulation.channel import Channel
 
     ch = Channel.from_design(d)
-    out = registry.get("servo_linear_model").run_si(
+    out = lookup.get("servo_linear_model").run_si(
         load_mass=500.0, cap_area=ch.get("area_cap"), rod_end_area=ch.get("area_rod"), stroke=0.5,
         bulk_modulus=1e9, supply_pressure=210e5, rated_flow=d.servovalve.rated_flow,
         rated_pressure_drop=d.servovalve.rated_pressure_drop, port_area_ratio=1.0,

@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from hydroservo.calcs import performance as perf
-from hydroservo.calcs import registry
+from hydroservo.calcs import lookup
 from hydroservo.errors import InputError
 from hydroservo.linear import analytic as an
 from hydroservo.linear import linearize
@@ -52,7 +52,7 @@ def test_operating_point_is_the_simulators_equilibrium(ind):
     assert lin.cap_pressure == pytest.approx(op["cap_pressure"], rel=1e-8)
     assert lin.rod_pressure == pytest.approx(op["rod_pressure"], rel=1e-8)
     # force balance: A1 p1 - A2 p2 = the 2 kN external force the design holds
-    assert lin.cap_area * lin.cap_pressure - lin.rod_area * lin.rod_pressure == pytest.approx(2000.0, rel=1e-9)
+    assert lin.cap_area * lin.cap_pressure - lin.rod_end_area * lin.rod_pressure == pytest.approx(2000.0, rel=1e-9)
 
 
 def test_eq9_matches_linearised_simulator_industrial_step(ind):
@@ -201,7 +201,7 @@ def test_symmetric_reduction_gives_merritts_kce():
     beta, a, v = 1.2e9, 3e-3, 4e-4
     kc_side, cep, cip = 2e-12, 5e-13, 7e-13
     lin = an.ChamberLinearisation(
-        position=0.1, spool=0.0, cap_pressure=5e6, rod_pressure=5e6, cap_area=a, rod_area=a,
+        position=0.1, spool=0.0, cap_pressure=5e6, rod_pressure=5e6, cap_area=a, rod_end_area=a,
         flow_gain_cap=3e-3, flow_gain_rod=-3e-3, conductance_cap=kc_side + cep, conductance_rod=kc_side + cep,
         conductance_internal=cip, compliance_cap=v / beta, compliance_rod=v / beta, volume_cap=v, volume_rod=v,
         mass=200.0, viscous_friction=1e3, spring_rate=0.0, valve_natural_frequency=600.0, valve_damping=0.7)
@@ -228,7 +228,7 @@ def test_viersma_equals_eq9_for_the_same_parameters():
     (K_v = K_q/A_p, C_o = 4 beta A_p^2/V_t, C_h = A_p^2/K_ce) give the same w0 and zeta
     and term-by-term the same denominator."""
     m, b = 7.81 * LBF / IN, 50.0 * LBF / IN
-    out = registry.get("servo_linear_model").run_si(
+    out = lookup.get("servo_linear_model").run_si(
         load_mass=m, cap_area=9.62 * IN**2, rod_end_area=4.71 * IN**2, stroke=52 * IN, bulk_modulus=145000 * PSI,
         supply_pressure=1500 * PSI, rated_flow=60 * GPM, valve_opening=0.2, viscous_friction=b)
     vm = an.viersma_from_servo_linear_model(out, m, b)

@@ -104,6 +104,28 @@ def test_sections_mirror_the_seed_report(report):
         assert f'id="{fid}"' in report["html"], fid
 
 
+def test_section_modules_share_only_the_base():
+    """One module a section: each imports the shared ``sections.base``, never another section
+    module nor the package; the package names a builder for report steps only."""
+    import ast
+
+    from hydroservo.report import STEPS, sections
+
+    folder = Path(sections.__file__).parent
+    modules = sorted(p for p in folder.glob("*.py") if p.name != "__init__.py")
+    assert len(modules) > 5
+    for path in modules:
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom):
+                assert node.level == 0, (path.name, node.module)
+                if (node.module or "").startswith("hydroservo.report.sections"):
+                    assert node.module == "hydroservo.report.sections.base", (path.name, node.module)
+            elif isinstance(node, ast.Import):
+                assert not any(a.name.startswith("hydroservo.report.sections") for a in node.names), path.name
+    steps = [s for s, _ in STEPS]
+    assert list(sections.BUILDERS) == [s for s in steps if s in sections.BUILDERS]
+
+
 def test_self_contained_and_printable(report):
     html = report["html"]
     # nothing that a browser would fetch: every src/href is a local file or an in-page anchor

@@ -10,7 +10,7 @@ import textwrap
 import numpy as np
 import pytest
 
-from hydroservo.calcs import registry
+from hydroservo.calcs import lookup
 from hydroservo.design import load_design
 from hydroservo.errors import InputError
 from hydroservo.simulation import channel_model as M
@@ -173,7 +173,7 @@ def test_blocked_port_oscillation_matches_oil_column_calc(s500):
     f_sim = (len(crossings) - 1) / (crossings[-1] - crossings[0])
     c = s500.cylinder
     d = ch.derived
-    out = registry.get("oil_column").run_si(
+    out = lookup.get("oil_column").run_si(
         bulk_modulus=d.fluid.bulk_modulus, cap_area=d.cap_area, rod_end_area=d.rod_end_area, stroke=c.stroke,
         cap_end_line_volume=c.line_volume_cap + c.dead_volume_cap + 1e-6, rod_end_line_volume=c.line_volume_rod + c.dead_volume_rod + 1e-6,
         jack_weight_neutral=d.load_mass * d.gravity, gravity=d.gravity)
@@ -288,7 +288,7 @@ def test_cli_simulate_start_path_stays_light():
     """A second `hydroservo simulate` loads neither scipy.optimize (~0.3 s), scipy.linalg (~0.2 s,
     which numba probes for BLAS when it initialises its CPU target) nor dask (~0.2 s, which
     pint probes for), and never initialises numba's CPU target (~0.24 s more: the cached
-    kernels load without it, solver_types._load_cached_code_without_refresh): the
+    kernels load without it, hydroservo._startup.load_cached_kernels_without_refresh): the
     < 2 s second start.  The initial state comes from Newton's method on the analytic
     Jacobian (the least-squares fallback is not needed for these designs).  The command runs
     through the console entry point (``main``), which ends the process itself
@@ -551,9 +551,9 @@ def test_results_outside_the_sampling_or_the_model_warn():
 
 
 def test_precompile_reports_a_job_it_cannot_run(tmp_path):
-    """`python -m hydroservo.simulation.precompile`: a job whose input cannot be read says so
+    """`python -m hydroservo.precompile`: a job whose input cannot be read says so
     (its kernels then compile on first use) instead of failing the others."""
-    from hydroservo.simulation.precompile import precompile
+    from hydroservo.precompile import precompile
 
     took = precompile({"channel": str(tmp_path / "missing.toml")}, processes=1)
     assert took["channel"].startswith("not compiled") and "missing.toml" in took["channel"]

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 from hydroservo.cli.main import app
 from hydroservo.design.loader import load_design, parse_design
 from hydroservo.errors import DesignFileError, InputError
-from hydroservo.valves import builtin_presets, fill_servovalve, get_valve, load_datasheet, valve_names
+from hydroservo.design.valves import builtin_presets, fill_servovalve, get_valve, load_datasheet, valve_names
 
 from conftest import EXAMPLES
 
@@ -94,7 +94,7 @@ def test_unknown_preset_is_a_design_error_with_did_you_mean():
     with pytest.raises(DesignFileError) as exc:
         parse_design(raw, "x.toml")
     assert exc.value.problems == [
-        "servovalve.preset = Pegasus 1283 is not a known servovalve; did you mean 'Pegasus 1282'? known valves: Moog 79-074, Pegasus 1282"]
+        "servovalve.preset = Pegasus 1283 is not a known servovalve; did you mean 'Pegasus 1282'?; known valves: Moog 79-074, Pegasus 1282"]
 
 
 def test_preset_still_needs_what_it_cannot_give():
@@ -130,10 +130,9 @@ def test_datasheet_file_in_design(tmp_path):
     assert sv.preset == "Acme SV-10"
     assert sv.rated_flow == pytest.approx(40e-3 / 60) and sv.rated_pressure_drop == pytest.approx(70e5)
     assert sv.rated_current == pytest.approx(0.012) and sv.natural_frequency == pytest.approx(120.0)
-    # relative to the folder the caller passes as the validation context
-    from hydroservo.design.schema import Servovalve
-
-    sv2 = Servovalve.model_validate({"datasheet": "sv10.toml"}, context={"design_dir": str(tmp_path)})
+    # relative to the folder the caller names as the design file's
+    raw["servovalve"] = {"datasheet": "sv10.toml"}
+    sv2 = parse_design(raw, design_dir=str(tmp_path)).servovalve
     assert sv2.damping_ratio == pytest.approx(0.7)
 
 
@@ -181,7 +180,7 @@ def test_cli_list_and_show():
     r = CliRunner().invoke(app, ["valves", "show", "Pegasus 1282"])
     assert r.exit_code == 0 and "[servovalve] values" in r.stdout and "hysteresis" in r.stdout
     r = CliRunner().invoke(app, ["valves", "show", "Pegassus"])
-    assert r.exit_code == 2 and "did you mean 'Pegasus 1282'" in r.stderr.replace("\n", " ")
+    assert r.exit_code == 2 and "did you mean 'Pegasus 1282'" in " ".join(r.stderr.split())
 
 
 def test_cli_datasheet(tmp_path):

@@ -29,3 +29,22 @@ class DesignFileError(HydroservoError):
 
 class CalculationError(HydroservoError):
     """A calculation cannot produce a finite, meaningful result for its inputs."""
+
+
+def did_you_mean(name: str, options, prefix: str = "; ", *, listing: str | None = None,
+                 cutoff: float = 0.6, key=None) -> str:
+    """The hint an unknown-name message ends with: ``"; did you mean 'x'?"`` for the
+    closest of ``options`` (:func:`difflib.get_close_matches`), else, when
+    ``listing`` names them (``"expected one of"``), ``"; expected one of: a, b"``,
+    else ``""``.  ``key`` normalises names before comparing (e.g. case and
+    punctuation of valve or fluid names); the suggestion is the option as written."""
+    import difflib
+
+    opts = list(options)
+    keyed = {(key(o) if key else o): o for o in opts}
+    close = difflib.get_close_matches(key(name) if key else name, list(keyed), n=1, cutoff=cutoff)
+    if close:
+        return f"{prefix}did you mean '{keyed[close[0]]}'?"
+    if listing:
+        return f"{prefix}{listing}: {', '.join(map(str, opts))}"
+    return ""

@@ -9,30 +9,13 @@ from __future__ import annotations
 
 import math
 import re
-import sys
 from functools import lru_cache
 from typing import Any
 
+from hydroservo._startup import import_pint
 from hydroservo.errors import InputError
 
-
-def _import_pint():
-    # pint imports dask (~0.1-0.2 s) only to let Quantity wrap dask arrays, which this package
-    # never does; hide dask while pint loads (a None entry in sys.modules makes pint's probe
-    # find nothing) so that every CLI start does not pay for it.  The studies import dask
-    # themselves afterwards, unaffected.
-    hide = "dask" not in sys.modules
-    if hide:
-        sys.modules["dask"] = None  # type: ignore[assignment]
-    try:
-        import pint as _pint
-    finally:
-        if hide:
-            del sys.modules["dask"]
-    return _pint
-
-
-pint = _import_pint()
+pint = import_pint()  # dask hidden from pint's probe: hydroservo._startup
 
 
 def _make_registry() -> pint.UnitRegistry:
@@ -54,6 +37,9 @@ Q_ = ureg.Quantity
 #: Standard gravity.  The seeds round it to 386 in/s^2 (seed 000) or 384 in/s^2
 #: (seed 000 §6.5); calculations that need g take it as an input defaulting to this.
 G_N = 9.80665
+
+#: Standard atmospheric pressure, Pa: absolute = gauge + P_ATM (the design file's pressures are gauge).
+P_ATM = 101_325.0
 
 #: US customary display unit for each SI base dimension combination we show.
 _US_FOR_SI: dict[str, str] = {
@@ -320,7 +306,7 @@ def csv_header(cells: list[str], columns: dict[str, tuple[str, str | None]], req
     unit must be written.  Unknown names (with a suggestion), repeated names, missing units,
     units of the wrong dimension and missing ``required`` columns are InputErrors naming the
     line (``where``) and the column.  Shared by the data files (Ulrich's test data, flight CSV)."""
-    import difflib
+    from hydroservo.errors import did_you_mean
 
     cols: dict[str, tuple[int, str, float]] = {}
     for j, cell in enumerate(cells):
@@ -329,9 +315,8 @@ def csv_header(cells: list[str], columns: dict[str, tuple[str, str | None]], req
             raise InputError(f"{where}: column {j + 1}", cell, "is not a column header of the form 'name [unit]'")
         name, unit = m.group(1), (m.group(2) or "").strip()
         if name not in columns:
-            close = difflib.get_close_matches(name, columns, n=1, cutoff=cutoff)
-            hint = f"did you mean '{close[0]}'? " if close else ""
-            raise InputError(f"{where}: column {j + 1}", name, f"is not a known column; {hint}expected: {', '.join(columns)}")
+            raise InputError(f"{where}: column {j + 1}", name, f"is not a known column{did_you_mean(name, columns, cutoff=cutoff)}; "
+                                                               f"expected: {', '.join(columns)}")
         if name in cols:
             raise InputError(f"{where}: column {j + 1}", name, "appears twice in the header")
         si, default = columns[name]

@@ -13,10 +13,11 @@ the valve's B-side edges), so the comparison isolates the effect the seed discus
 
 from __future__ import annotations
 
-from hydroservo.acceptance.config import AcceptanceConfig
+from hydroservo.design.acceptance import AcceptanceConfig
 from hydroservo.acceptance.suite import TestResult, run_suite
 from hydroservo.calcs.valve import land_coefficient_from_rating
 from hydroservo.platform.dynamics import PlatformModel
+from hydroservo.units import G_N
 
 LBF = 4.4482216152605
 CONVENTIONAL_FRICTION = 300.0 * LBF   # seed 000 §3
@@ -59,7 +60,7 @@ def summary(results: list[TestResult]) -> dict:
         m = by["requirements"].metrics
         out["minus_3db_frequency"] = m["acceleration_response"]["minus_3db_frequency"]
         out["phase_90_frequency"] = m["acceleration_response"]["phase_90_frequency"]
-        out["spurious_acceleration_g"] = m["spurious_acceleration"]["peak"] / 9.80665
+        out["spurious_acceleration_g"] = m["spurious_acceleration"]["peak"] / G_N
         out["requirements_passed"] = by["requirements"].passed
     if "describing-function" in by and by["describing-function"].metrics:
         out["describing_function_gain_spread_db"] = max(by["describing-function"].metrics["gain_spread_db"].values())

@@ -9,6 +9,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from hydroservo.units import G_N  # noqa: E402
+
 
 def _bode(ax_g, ax_p, f, gain_db, phase, label, marker="o-"):
     ax_g.semilogx(f, gain_db, marker, label=label, ms=4)
@@ -58,7 +60,7 @@ def plot_results(results, outdir: str) -> list[str]:
     if "noise" in by and by["noise"].series:
         fig, ax = plt.subplots(figsize=(8, 4))
         for name, (t, resid) in by["noise"].series.items():
-            ax.plot(t, resid / 9.80665, lw=0.8, label=name)
+            ax.plot(t, resid / G_N, lw=0.8, label=name)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("acceleration noise [g]")
         ax.set_title("acceleration left after the fundamental (0.5 Hz drive); spikes: turn-around bumps")

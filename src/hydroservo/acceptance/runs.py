@@ -104,7 +104,7 @@ def sine_run(model: PlatformModel, axis: int, amplitude: float, frequency: float
              drive=None) -> tuple[PlatformResult, float]:
     """Faded sine of one axis about neutral (cosine fade over one period, then ``periods``
     whole periods).  Returns the result and the time the analysis window starts.  ``drive``
-    (a :class:`hydroservo.cueing.config.Drive`): the sine computer-generated, as the seed's
+    (a :class:`hydroservo.design.cueing.Drive`): the sine computer-generated, as the seed's
     tests drove the hardware (§7.1) -- sampled at the host's frames, quantised by the D/A, held
     and passed through the command filter (:func:`hydroservo.cueing.drive.command_chain`) -- on a
     table of the output rate; None: the exact sine."""

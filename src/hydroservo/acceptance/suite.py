@@ -3,7 +3,8 @@
 Each test runs the full nonlinear coupled simulation (acceptance.runs), measures with the
 signal analysis of acceptance.signals and returns a :class:`TestResult`: numbers,
 limits and pass / fail where a limit exists (``passed = None`` where the test only
-measures).  ``hydroservo platform test`` runs them; names:
+measures).  Each test registers with a headline: one line of its main numbers, which
+``hydroservo platform test`` prints beside the verdict.  Names:
 
 ``excursion``, ``describing-function``, ``noise``, ``turnaround-bump``, ``hysteresis``,
 ``threshold``, ``latency``, ``leg-balance``, ``omct``, ``envelope``, ``requirements``.
@@ -20,13 +21,13 @@ import numpy as np
 
 from hydroservo.acceptance import runs as R
 from hydroservo.acceptance import signals as S
-from hydroservo.acceptance.config import AcceptanceConfig
-from hydroservo.errors import InputError
+from hydroservo.design.acceptance import AcceptanceConfig
+from hydroservo.errors import InputError, did_you_mean
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel
 from hydroservo.simulation import layout as CL
+from hydroservo.units import G_N
 
-G0 = 9.80665
 
 
 @dataclass
@@ -42,6 +43,14 @@ class TestResult:
     def as_dict(self) -> dict:
         return {"name": self.name, "passed": self.passed, "metrics": _clean(self.metrics), "limits": _clean(self.limits),
                 "notes": self.notes, "wall_time": self.wall_time}
+
+    def headline(self) -> str:
+        """One line of the test's main numbers (its registered headline); the notes where it
+        measured nothing (a test that could not run)."""
+        if not self.metrics:
+            return "; ".join(self.notes)
+        hl = HEADLINES.get(self.name)
+        return hl(self.metrics) if hl is not None else ""
 
 
 def _clean(v):
@@ -78,14 +87,23 @@ class Context:
 
 
 TESTS: dict[str, Callable[[Context], TestResult]] = {}
+#: test name -> its headline: the result's metrics -> one line of its main numbers
+HEADLINES: dict[str, Callable[[dict], str]] = {}
 
 
-def acceptance_test(name: str):
+def acceptance_test(name: str, headline: Callable[[dict], str] | None = None):
+    """Register a test under ``name`` with the ``headline`` of its metrics."""
     def deco(fn):
         TESTS[name] = fn
+        if headline is not None:
+            HEADLINES[name] = headline
         return fn
 
     return deco
+
+
+def _g4(v) -> str:
+    return "-" if v is None else f"{v:.4g}"
 
 
 def _both(ok: list[bool | None]) -> bool | None:
@@ -95,7 +113,11 @@ def _both(ok: list[bool | None]) -> bool | None:
 
 # --- excursion, velocity, acceleration --------------------------------------------------
 
-@acceptance_test("excursion")
+def _excursion_headline(m: dict) -> str:
+    return "excursion x,y,z " + ", ".join(f"{v:.3f}" for v in m["excursion"][:3]) + " m"
+
+
+@acceptance_test("excursion", _excursion_headline)
 def excursion(ctx: Context) -> TestResult:
     """Single-axis excursion (kinematics), velocity and acceleration (legs' valve flow and
     stall force) from neutral; pass / fail against the configured minimums."""
@@ -114,7 +136,13 @@ def excursion(ctx: Context) -> TestResult:
                              "forces (quasi-static, inverse dynamics)"])
 
 
-@acceptance_test("envelope")
+def _envelope_headline(m: dict) -> str:
+    b, seed = m["breakpoints"]["z"], m["seed_breakpoints"]
+    return (f"heave: travel->velocity {b['travel_to_velocity']:.2f} Hz, velocity->acceleration "
+            f"{b['velocity_to_acceleration']:.2f} Hz (seed {seed['travel_to_velocity']:g} / {seed['velocity_to_acceleration']:g} Hz)")
+
+
+@acceptance_test("envelope", _envelope_headline)
 def envelope(ctx: Context) -> TestResult:
     """Performance envelope versus frequency (seed 000 §7.1): the largest sine amplitude is set by
     the travel, then the velocity, then the acceleration; the two breakpoint frequencies per axis
@@ -136,7 +164,11 @@ def envelope(ctx: Context) -> TestResult:
 
 # --- describing function ------------------------------------------------------------------
 
-@acceptance_test("describing-function")
+def _describing_function_headline(m: dict) -> str:
+    return "gain spread across amplitudes " + ", ".join(f"{k} {v:.2f} dB" for k, v in m["gain_spread_db"].items())
+
+
+@acceptance_test("describing-function", _describing_function_headline)
 def describing_function(ctx: Context) -> TestResult:
     """Gain and phase of measured versus commanded acceleration per axis at two or more
     amplitudes (fractions of the axis's largest amplitude at each frequency), faded sines
@@ -176,7 +208,7 @@ def _noise_runs(ctx: Context) -> dict:
     pilot = ctx.model.platform.pilot
     drive = None
     if cfg.noise_command == "drive":
-        from hydroservo.platform.cue import platform_cueing
+        from hydroservo.cueing.platform_run import platform_cueing
 
         drive = platform_cueing(ctx.model.platform).drive
     for k in ctx.axes:
@@ -215,7 +247,7 @@ def _noise_runs(ctx: Context) -> dict:
     return res
 
 
-@acceptance_test("noise")
+@acceptance_test("noise", lambda m: f"worst noise ratio {m['worst_noise_ratio']:.3f}")
 def noise(ctx: Context) -> TestResult:
     """Acceleration noise versus velocity (seed 000 §7.1, Figs. 7.12-7.19): each axis driven
     with a 0.5 Hz sine at several amplitudes; rms and peak of the acceleration left after the
@@ -228,18 +260,22 @@ def noise(ctx: Context) -> TestResult:
                       {"noise_ratio_max": lim} if lim is not None else {}, series=res.get("_series", {}))
 
 
-@acceptance_test("turnaround-bump")
+@acceptance_test("turnaround-bump", lambda m: ", ".join(f"{k} {v:.4f} g" for k, v in m["bump_g"].items()))
 def turnaround_bump(ctx: Context) -> TestResult:
     """The reversal ("turn-around") bump: the acceleration spike at each velocity reversal of
     the 0.5 Hz noise runs (friction and valve lap), in the driven axis."""
     res = _noise_runs(ctx)
     bumps = {ax: max(r["turnaround_bump"] for r in rows) for ax, rows in res.items() if not ax.startswith("_")}
-    return TestResult("turnaround-bump", None, {"bump": bumps, "bump_g": {k: v / G0 for k, v in bumps.items()}})
+    return TestResult("turnaround-bump", None, {"bump": bumps, "bump_g": {k: v / G_N for k, v in bumps.items()}})
 
 
 # --- hysteresis, threshold, latency -------------------------------------------------------
 
-@acceptance_test("hysteresis")
+def _hysteresis_headline(m: dict) -> str:
+    return f"loop width {1e3 * m['loop_width']:.2f} mm (phase lag alone {1e3 * m['phase_lag_width']:.2f} mm)"
+
+
+@acceptance_test("hysteresis", _hysteresis_headline)
 def hysteresis(ctx: Context) -> TestResult:
     """Width of the heave-versus-command loop of a very slow sine (AGARD-AR-144 §5)."""
     cfg = ctx.config
@@ -258,7 +294,16 @@ def hysteresis(ctx: Context) -> TestResult:
                       {"hysteresis_max": lim} if lim is not None else {})
 
 
-@acceptance_test("threshold")
+def _threshold_headline(m: dict) -> str:
+    steps = ", ".join(f"{1e3 * row['step']:.2f} mm in "
+                      + (f"{1e3 * row['time_to_63']:.0f} ms" if row["time_to_63"] is not None else "never")
+                      for row in m["steps"])
+    res = m["leg_resolution_estimate"]
+    return f"63 % of {steps}" + (f" (resolution about {1e3 * res:.2f} mm)" if res is not None
+                                 else " (integral action: no static resolution)")
+
+
+@acceptance_test("threshold", _threshold_headline)
 def threshold(ctx: Context) -> TestResult:
     """Dynamic threshold: time to 63 % of small heave steps (the configured step and larger
     ones, x 10 and x 50); a step below the servo's resolution (valve threshold over the loop
@@ -292,7 +337,7 @@ def threshold(ctx: Context) -> TestResult:
 
 def _acc_step(ctx: Context):
     if "acc_step" not in ctx.cache:
-        a = 0.05 * G0
+        a = 0.05 * G_N
         r = R.acceleration_step_run(ctx.model, 2, a, 0.35, t0=0.05)
         ctx.cache["acc_step"] = (r, a)
     return ctx.cache["acc_step"]
@@ -300,7 +345,7 @@ def _acc_step(ctx: Context):
 
 def _chain_latency(ctx: Context) -> dict:
     from hydroservo.cueing import latency as drive_latency
-    from hydroservo.platform.cue import platform_cueing
+    from hydroservo.cueing.platform_run import platform_cueing
 
     return drive_latency(platform_cueing(ctx.model.platform))
 
@@ -308,13 +353,21 @@ def _chain_latency(ctx: Context) -> dict:
 def _command_filter(ctx: Context):
     """(b, a) of the platform's command filter ([cueing.drive], docs/cueing.md), None without one."""
     from hydroservo.cueing.drive import command_filter
-    from hydroservo.platform.cue import platform_cueing
+    from hydroservo.cueing.platform_run import platform_cueing
 
     drive = platform_cueing(ctx.model.platform).drive
     return command_filter(drive) if drive.filter == "elliptic" else None
 
 
-@acceptance_test("latency")
+def _latency_headline(m: dict) -> str:
+    imp = m.get("filtered_impulse_delay_5pct")
+    hw = (f"impulse delay through the filter {1e3 * imp:.1f} ms" if imp is not None
+          else f"filter + servo {1e3 * m['filter_plus_servo']:.1f} ms")
+    return (f"servo {1e3 * m['servo_latency']:.1f} ms, {hw} (seed hardware {1e3 * m['seed_hardware_delay']:.0f} ms), "
+            f"total {1e3 * m['total']:.0f} ms")
+
+
+@acceptance_test("latency", _latency_headline)
 def latency(ctx: Context) -> TestResult:
     """Transport delay of the servo: time from a heave acceleration-command step to 5 % and 50 %
     of the commanded acceleration, and from a pulse to 5 % of the response peak
@@ -326,7 +379,7 @@ def latency(ctx: Context) -> TestResult:
     d50 = S.step_delay(t, acc, 0.05, 0.5)
     # impulse: a 20 ms acceleration pulse (and the opposite pulse 0.3 s later, so the platform
     # returns to rest): delay to 5 % of the response peak
-    a = 0.05 * G0
+    a = 0.05 * G_N
     rp = R.acceleration_profile_run(ctx.model, 2, [0.05, 0.07, 0.35, 0.37], [a, 0.0, -a, 0.0], 0.34)
     tp = rp.t[:rp.n_valid]
     d_imp = S.impulse_delay(tp, rp.origin_acceleration()[:, 2], 0.05, 0.05)
@@ -335,7 +388,7 @@ def latency(ctx: Context) -> TestResult:
     # (§7.1: the 10 Hz elliptic filter on the computer outputs)
     filt = _command_filter(ctx)
     if filt is not None:
-        rf = R.acceleration_profile_run(ctx.model, 2, [0.05], [0.05 * G0], 0.35, command_filter=filt)
+        rf = R.acceleration_profile_run(ctx.model, 2, [0.05], [0.05 * G_N], 0.35, command_filter=filt)
         d50_f = S.step_delay(rf.t[:rf.n_valid], rf.origin_acceleration()[:, 2], 0.05, 0.5)
         rfp = R.acceleration_profile_run(ctx.model, 2, [0.05, 0.07, 0.35, 0.37], [a, 0.0, -a, 0.0], 0.34,
                                          command_filter=filt)
@@ -356,7 +409,7 @@ def latency(ctx: Context) -> TestResult:
                              "overstates it"])
 
 
-@acceptance_test("leg-balance")
+@acceptance_test("leg-balance", lambda m: f"leg force spread {100 * m['force_spread']:.2g} %")
 def leg_balance(ctx: Context) -> TestResult:
     """Leg balance: spread of the six leg forces over their mean during a heave sine (a
     symmetric platform loads every leg alike)."""
@@ -380,7 +433,7 @@ OMCT_TESTS = {
 
 def _omct_run(ctx: Context, cin: int, w: float, amplitude: float) -> dict:
     from hydroservo.cueing import AircraftMotion
-    from hydroservo.platform.cue import run_cue
+    from hydroservo.cueing.platform_run import run_cue
 
     key = ("omct", cin, w, amplitude)
     if key in ctx.cache:
@@ -398,7 +451,7 @@ def _omct_run(ctx: Context, cin: int, w: float, amplitude: float) -> dict:
     env = np.where(t < fade, 0.5 * (1 - np.cos(math.pi * t / fade)), 1.0)
     sig = amplitude * env * np.sin(w * t)
     sf = np.zeros((len(t), 3))
-    sf[:, 2] = G0
+    sf[:, 2] = G_N
     ar = np.zeros((len(t), 3))
     if cin < 3:
         sf[:, cin] += sig
@@ -413,7 +466,7 @@ def _omct_run(ctx: Context, cin: int, w: float, amplitude: float) -> dict:
     return ctx.cache[key]
 
 
-@acceptance_test("omct")
+@acceptance_test("omct", lambda m: f"{len(m['tests'])} responses at {len(m['frequencies_rad_s'])} frequencies")
 def omct(ctx: Context) -> TestResult:
     """OMCT-style frequency responses through the cueing algorithm and the simulated platform:
     the six direct axes and four cross-couplings at the frequencies 10^(k/5) rad/s, k = -5..6
@@ -446,7 +499,16 @@ def _crossing(f, y, level):
     return None
 
 
-@acceptance_test("requirements")
+def _requirements_headline(m: dict) -> str:
+    bad = [k for k, ok in m["checks"].items() if not ok]
+    ar = m["acceleration_response"]
+    f3 = _g4(ar["minus_3db_frequency"]) if ar["minus_3db_frequency"] is not None else f"> {max(ar['frequency']):g}"
+    return (f"response {1e3 * m['response_time']:.1f} ms, -3 dB {f3} Hz, "
+            f"-90 deg {_g4(ar['phase_90_frequency'])} Hz, spurious {m['spurious_acceleration']['peak'] / G_N:.4f} g, "
+            f"latency {1e3 * m['latency']['total']:.0f} ms" + (f"; failed: {', '.join(bad)}" if bad else ""))
+
+
+@acceptance_test("requirements", _requirements_headline)
 def requirements(ctx: Context) -> TestResult:
     """Seed 000 §2.1: response time < 0.05 s; acceleration response at least 3 Hz at -3 dB and at
     90 deg; 0.25 g vibration up to 10 Hz; no spurious acceleration above 0.02 g at the pilot with
@@ -521,10 +583,7 @@ def run_suite(model: PlatformModel, names: list[str] | None = None, config: Acce
     names = list(names or TESTS)
     for n in names:
         if n not in TESTS:
-            import difflib
-
-            hint = difflib.get_close_matches(n, TESTS, n=1)
-            raise InputError("--tests", n, f"is not a test{'; did you mean ' + repr(hint[0]) + '?' if hint else ''} "
+            raise InputError("--tests", n, f"is not a test{did_you_mean(n, TESTS)} "
                                            f"(tests: {', '.join(TESTS)})")
     if config is None:
         spec = getattr(model.platform.spec, "acceptance", None)

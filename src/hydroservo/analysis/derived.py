@@ -11,6 +11,7 @@ from hydroservo.design.schema import Design
 from hydroservo.fluids import fit_walther, get_fluid, mixture_bulk_modulus
 from hydroservo.fluids.presets import Fluid as FluidPreset
 from hydroservo.errors import InputError
+from hydroservo.units import P_ATM
 
 
 @dataclass(frozen=True)
@@ -40,8 +41,8 @@ class FluidState:
 class Derived:
     bore_area: float  # full bore: the area the head pressure acts on
     cap_area: float
-    rod_end_area: float
-    rod_area: float
+    rod_end_area: float  # annulus (cap area for a double rod): the area the rod-chamber pressure acts on
+    rod_area: float  # the rod's own section
     area_ratio: float
     load_mass: float
     gravity: float
@@ -90,7 +91,7 @@ def fluid_state(design: Design) -> FluidState:
             f"is not a preset fluid, so fluid.{', fluid.'.join(missing)} must be given "
             f"(presets: Shell Tellus 46, MIL-H-5606)",
         )
-    p_abs = design.supply.pressure + 101_325.0
+    p_abs = design.supply.pressure + P_ATM
     beta_e = float(mixture_bulk_modulus(p_abs, beta, f.air_content)) if f.air_content > 0 else beta
     return FluidState(
         name=f.name,

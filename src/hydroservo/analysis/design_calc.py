@@ -15,9 +15,10 @@ from contextvars import ContextVar
 from hydroservo.analysis.calc_errors import restate
 from hydroservo.analysis.derived import Derived, derive
 from hydroservo.analysis.result import Analysis, Item, RequirementCheck, SectionResult
-from hydroservo.calcs import registry
+from hydroservo.calcs import lookup
 from hydroservo.design.schema import Design
 from hydroservo.errors import CalculationError, InputError
+from hydroservo.units import P_ATM
 
 
 def _label(name: str, doc: str) -> str:
@@ -38,7 +39,7 @@ def _section(key: str, title: str, calc_name: str, inputs: dict, *, prefix: str 
     complaint is restated with the design key and the user's units
     (hydroservo.analysis.calc_errors).
     """
-    spec = registry.get(calc_name)
+    spec = lookup.get(calc_name)
     try:
         out = spec.run_si(**inputs)
     except (InputError, CalculationError) as exc:
@@ -283,7 +284,7 @@ def bearing_sections(d: Design, x: Derived) -> list[SectionResult]:
             arrangement=b.arrangement, diameter=b.diameter, length=b.length, clearance=b.clearance, taper=b.taper,
             viscosity=mu, pressure_drop_1=dp1, pressure_drop_2=dp2, eccentricity_ratio=b.eccentricity_ratio,
             axial_speed=b.axial_speed if b.axial_speed is not None else v_max,
-            drain_pressure=d.supply.return_pressure + 101_325.0),
+            drain_pressure=d.supply.return_pressure + P_ATM),
             prefix=None if i == 0 else f"bearing_{name}")
         sec.items.insert(0, Item(sec.items[0].name.split(".")[0] + ".viscosity", "film viscosity", mu, "Pa*s"))
         out.append(sec)
@@ -491,7 +492,7 @@ def misalignment_sections(d: Design, x: Derived) -> list[SectionResult]:
     sec = _section("misalignment", "Angular misalignment stack-up (seed 000 §3.3)", "misalignment_stackup", dict(
         tolerances=tol, allowable=m.allowable, distribution=m.distribution,
         errors=[m.errors.get(n, 0.0) for n in names]), skip_lists=True)
-    shares = registry.get("misalignment_stackup").run_si(tolerances=tol, allowable=m.allowable)["misalignment.variance_shares"]
+    shares = lookup.get("misalignment_stackup").run_si(tolerances=tol, allowable=m.allowable)["misalignment.variance_shares"]
     for n, t, sh in zip(names, tol, shares):
         sec.items.append(Item(f"misalignment.component.{n}", f"{n.replace('_', ' ')} — tolerance", t, "rad", "arcmin"))
         sec.items.append(Item(f"misalignment.share.{n}", f"{n.replace('_', ' ')} — share of the 3-sigma variance", sh, ""))

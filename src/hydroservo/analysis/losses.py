@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from hydroservo.analysis.derived import Derived
 from hydroservo.calcs import bearings as _bearings  # noqa: F401  (registers conical_bearing)
-from hydroservo.calcs import registry
+from hydroservo.calcs import lookup
 from hydroservo.design.schema import Design
 
 #: Pressure-compensated pump: its flow falls to zero over the top 3 % of the compensator
@@ -27,7 +27,7 @@ def bearing_terms(design: Design, x: Derived) -> tuple[float, float, float, floa
     A double piston bearing drains both chambers to its return groove (external leakage
     from each side); a single piston bearing leaks across the piston; other bearings (rod
     end) drain the rod chamber."""
-    spec = registry.get("conical_bearing")
+    spec = lookup.get("conical_bearing")
     b_total = leak_cap = leak_rod = leak_int = 0.0
     drop = design.supply.pressure - design.supply.return_pressure
     for name, b in design.bearings.items():

@@ -4,6 +4,6 @@ Each module holds small documented functions, one per physical relation, and
 registers composite calculations under the names the reference-cases files use.
 """
 
-from hydroservo.calcs.registry import all_calcs, get, run
+from hydroservo.calcs.lookup import all_calcs, get, run
 
 __all__ = ["all_calcs", "get", "run"]

@@ -4,8 +4,11 @@ Each calculation is a plain function of SI floats (or plain numbers / strings)
 that returns ``{"group.quantity": value}`` in SI.  Registering it with
 :func:`calc` declares the parameter names and units (the interface of the
 reference-cases files: ``calc`` + ``inputs``) and the outputs with their SI and
-US customary units.  :func:`run` converts user quantity strings to SI once, at
-this boundary, calls the function and checks every output is finite.
+US customary units.  :meth:`CalcSpec.convert_inputs` converts user quantity
+strings to SI once, at this boundary; calling the spec checks every output is
+finite.  Looking a calc up by name is :mod:`hydroservo.calcs.lookup` (the
+closed-form calcs) and :mod:`hydroservo.catalogue` (every calc a user can name,
+simulation-backed ones included); this module only declares.
 
 The same registered functions serve ``hydroservo validate``, the design-file
 analysis (``hydroservo calc``), the report and the studies.
@@ -13,14 +16,13 @@ analysis (``hydroservo calc``), the report and the studies.
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from hydroservo import units
-from hydroservo.errors import CalculationError, InputError
+from hydroservo.errors import CalculationError, InputError, did_you_mean
 
 _REQUIRED = object()
 
@@ -145,8 +147,7 @@ class CalcSpec:
         unknown = [k for k in raw if k not in known]
         if unknown:
             k = unknown[0]
-            hint = difflib.get_close_matches(k, known, n=1)
-            extra = f"; did you mean '{hint[0]}'?" if hint else f"; known inputs: {', '.join(known)}"
+            extra = did_you_mean(k, known, listing="known inputs")
             raise InputError(f"{where}.{k}" if where else k, raw[k], f"is not an input of calc '{self.name}'{extra}")
         out: dict[str, Any] = {}
         for p in self.params:  # given values first, so a wrong unit is reported before a missing input
@@ -223,43 +224,3 @@ def calc(name: str, *, params: Sequence[Param], outputs: Sequence[Output], title
         return func
 
     return deco
-
-
-#: Calcs backed by a simulation, registered by a module that loads numba: imported only when
-#: asked for, so `hydroservo calc` and `validate` of closed-form cases start fast.
-LAZY: dict[str, str] = {"ddv_response": "hydroservo.simulation.ddv"}
-
-
-def get(name: str) -> CalcSpec:
-    if name in REGISTRY:  # its module is loaded: the other calc modules need not be (CLI start)
-        return REGISTRY[name]
-    _load_all()
-    if name not in REGISTRY and name in LAZY:
-        import importlib
-
-        importlib.import_module(LAZY[name])
-    if name not in REGISTRY:
-        hint = difflib.get_close_matches(name, REGISTRY, n=1)
-        extra = f"; did you mean '{hint[0]}'?" if hint else ""
-        raise InputError("calc", name, f"is not a known calculation{extra}")
-    return REGISTRY[name]
-
-
-def run(name: str, inputs: dict[str, Any], where: str = "") -> dict[str, Any]:
-    """Run calculation ``name`` on user inputs (quantity strings); returns SI outputs."""
-    spec = get(name)
-    return spec(**spec.convert_inputs(inputs, where))
-
-
-def all_calcs() -> dict[str, CalcSpec]:
-    _load_all()
-    import importlib
-
-    for module in set(LAZY.values()):
-        importlib.import_module(module)
-    return dict(REGISTRY)
-
-
-def _load_all() -> None:
-    # Importing the modules registers their calcs.
-    from hydroservo.calcs import _all  # noqa: F401

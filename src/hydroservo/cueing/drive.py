@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
-from hydroservo.cueing.config import CueingConfig, Drive
+from hydroservo.design.cueing import CueingConfig, Drive
 from hydroservo.errors import InputError
 from hydroservo.simulation.command_filter import elliptic
 

@@ -20,7 +20,6 @@ function.
 from __future__ import annotations
 
 import csv
-import difflib
 import io
 import math
 import re
@@ -32,9 +31,8 @@ import numpy as np
 from scipy import signal
 
 from hydroservo import units
-from hydroservo.errors import InputError
+from hydroservo.errors import InputError, did_you_mean
 
-G0 = 9.80665
 
 #: CSV columns: name -> (SI unit, default unit when the header gives none, meaning)
 COLUMNS: dict[str, tuple[str, str, str]] = {
@@ -242,9 +240,8 @@ def manoeuvre(name: str, duration: float = 10.0, rate: float = 200.0, **params) 
     m/s^2) sets g.  Unknown parameters are errors.
     """
     if name not in MANOEUVRES:
-        close = difflib.get_close_matches(name, MANOEUVRES, n=1, cutoff=0.5)
-        hint = f"did you mean '{close[0]}'? " if close else ""
-        raise InputError("manoeuvre", name, f"is not a built-in manoeuvre; {hint}expected one of {', '.join(MANOEUVRES)}")
+        raise InputError("manoeuvre", name, f"is not a built-in manoeuvre{did_you_mean(name, MANOEUVRES, cutoff=0.5)}; "
+                                            f"expected one of {', '.join(MANOEUVRES)}")
     duration = _param({"duration": duration}, "duration", "s", None, set())
     rate = _param({"rate": rate}, "rate", "Hz", None, set())
     if duration <= 0 or rate <= 0:
@@ -255,7 +252,7 @@ def manoeuvre(name: str, duration: float = 10.0, rate: float = 200.0, **params) 
         raise InputError("duration", duration, f"gives fewer than two samples at {rate} Hz")
     t = np.arange(n) / rate
     used: set = set()
-    g = _param(params, "gravity", "m/s**2", G0, used)
+    g = _param(params, "gravity", "m/s**2", units.G_N, used)
     x = np.zeros((n, 6))   # [fx, fy, fz deviation, wx, wy, wz]
 
     def amp_unit(axis: int) -> str:

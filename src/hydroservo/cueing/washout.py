@@ -51,9 +51,10 @@ import numpy as np
 from scipy import signal
 
 from hydroservo.calcs.washout import washout_limits, washout_max_velocity
-from hydroservo.cueing.config import CueingConfig
+from hydroservo.design.cueing import CueingConfig
 from hydroservo.cueing.motion import AircraftMotion, check_motion
 from hydroservo.errors import CalculationError, InputError
+from hydroservo.units import G_N
 
 
 # ---------------------------------------------------------------------------------------------
@@ -159,7 +160,7 @@ def angular_motion(pose: np.ndarray, rate: np.ndarray, accel: np.ndarray) -> tup
     return w, al
 
 
-def felt_motion(pose, rate=None, accel=None, point=(0.0, 0.0, 0.0), gravity: float = 9.80665,
+def felt_motion(pose, rate=None, accel=None, point=(0.0, 0.0, 0.0), gravity: float = G_N,
                 t=None) -> tuple[np.ndarray, np.ndarray]:
     """Specific force (m/s^2) and angular rate (rad/s), both in platform axes, at a point of the
     platform (platform frame, e.g. the pilot reference point) for a pose trajectory (n, 6) with
@@ -291,7 +292,7 @@ def washout(config: CueingConfig, t, specific_force, angular_rate, *, pilot_posi
     aircraft at 1 g; limiting is a hard clip; the tilt angles use asin of each axis alone
     (small cross-coupling of roll and pitch tilt neglected)."""
     if not isinstance(config, CueingConfig):
-        raise InputError("config", type(config).__name__, "must be a CueingConfig (hydroservo.cueing.config)")
+        raise InputError("config", type(config).__name__, "must be a CueingConfig (hydroservo.design.cueing)")
     if interp not in ("zoh", "foh"):
         raise InputError("interp", interp, "must be 'zoh' or 'foh'")
     hold = interp == "foh"

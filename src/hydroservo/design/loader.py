@@ -3,14 +3,13 @@ name the field, the value as the user wrote it, and what was expected."""
 
 from __future__ import annotations
 
-import difflib
 from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
 from hydroservo.design.schema import CrossFieldError, Design
-from hydroservo.errors import DesignFileError
+from hydroservo.errors import DesignFileError, did_you_mean
 
 
 def _raw_at(raw: Any, loc: tuple) -> Any:
@@ -73,8 +72,7 @@ def format_errors(exc: ValidationError, raw: dict, model: type[BaseModel] = Desi
             key = str(loc[-1])
             hint = ""
             if parent is not None:
-                close = difflib.get_close_matches(key, parent.model_fields, n=1, cutoff=0.6)
-                hint = f"; did you mean '{close[0]}'?" if close else f"; expected one of: {', '.join(parent.model_fields)}"
+                hint = did_you_mean(key, parent.model_fields, listing="expected one of")
             out.append(f"{path} is not a known field{hint}")
         elif kind == "missing":
             out.append(f"{path} is required but missing")
@@ -109,11 +107,27 @@ def _bound_in_units(model: type[BaseModel], loc: tuple, kind: str, ctx: dict) ->
     return f"must be {words} {format_quantity(float(ctx[key]), meta.unit, 'both', meta.us)}"
 
 
+def fill_presets(raw: dict, path: str = "<design>", design_dir: str | None = None) -> dict:
+    """``raw`` with the catalogued servovalve (``[servovalve] preset`` / ``datasheet``) filling
+    the fields the file leaves out; relative datasheet paths resolve against ``design_dir``."""
+    from hydroservo.design.valves import fill_servovalve
+    from hydroservo.errors import InputError
+
+    sv = raw.get("servovalve") if isinstance(raw, dict) else None
+    if not isinstance(sv, dict) or (sv.get("preset") is None and sv.get("datasheet") is None):
+        return raw
+    try:
+        return {**raw, "servovalve": fill_servovalve(sv, design_dir)}
+    except InputError as exc:
+        raise DesignFileError(path, [f"servovalve.{exc.field} = {_show(sv.get(exc.field, exc.value))} {exc.expected}"]) from None
+
+
 def parse_design(raw: dict, path: str = "<design>", design_dir: str | None = None) -> Design:
     """Validate a design dictionary (as read from TOML); relative datasheet paths resolve
     against ``design_dir`` (the design file's folder)."""
+    raw = fill_presets(raw, path, design_dir)
     try:
-        return Design.model_validate(raw, context={"design_dir": design_dir} if design_dir else None)
+        return Design.model_validate(raw)
     except ValidationError as exc:
         raise DesignFileError(path, format_errors(exc, raw)) from None
 

@@ -14,44 +14,40 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from hydroservo.design.base import (  # the types of this schema's fields
+    Acceleration,
+    Area,
+    AreaNN,
+    Current,
+    Damping,
+    Density,
+    Flow,
+    Force,
+    Frequency,
+    Length,
+    LengthNN,
+    Mass,
+    Modulus,
+    Pressure,
+    PressureNN,
+    Ratio,
+    RatioNN,
+    Section,
+    SignedForce,
+    SignedLength,
+    SmallAngleNN,
+    SmallSignedAngle,
+    Stiffness,
+    Temperature,
+    Torque,
+    Velocity,
+    Viscosity,
+    Volume,
+)
 from hydroservo.design.quantity import q, q_list
-
-Length = q("m")
-LengthNN = q("m", nonnegative=True)
-SignedLength = q("m", positive=False)
-Area = q("m**2")
-AreaNN = q("m**2", nonnegative=True)
-Volume = q("m**3", nonnegative=True)
-Pressure = q("Pa")
-PressureNN = q("Pa", nonnegative=True)
-SignedPressure = q("Pa", positive=False)
-Force = q("N", nonnegative=True)
-SignedForce = q("N", positive=False)
-Mass = q("kg")
-Modulus = q("Pa")
-Velocity = q("m/s")
-Acceleration = q("m/s**2")
-Frequency = q("Hz")
-Flow = q("m**3/s")
-Viscosity = q("Pa*s")
-KinViscosity = q("m**2/s")
-Density = q("kg/m**3")
-Torque = q("N*m")
-Current = q("A")
-Time = q("s")
-Temperature = q("K", us="degF")
-Ratio = q("")
-RatioNN = q("", nonnegative=True)
-Stiffness = q("N/m", nonnegative=True)
-Damping = q("N*s/m", nonnegative=True)
-AngleNN = q("rad", nonnegative=True, us="arcmin")
-SignedAngle = q("rad", positive=False, us="arcmin")
-
-
-class Section(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+from hydroservo.units import G_N
 
 
 class ViscosityTable(Section):
@@ -340,21 +336,6 @@ class Servovalve(Section):
     coil_inductance: q("H") | None = Field(None, description="torque-motor coil inductance (the L / R lag without current feedback)")
     direct_drive: DirectDrive | None = None
 
-    @model_validator(mode="before")
-    @classmethod
-    def _fill_from_preset(cls, data, info):
-        """Fill missing fields from ``preset`` / ``datasheet`` (hydroservo.valves.fill_servovalve)."""
-        if isinstance(data, dict) and (data.get("preset") is not None or data.get("datasheet") is not None):
-            from hydroservo.errors import InputError
-            from hydroservo.valves.catalogue import fill_servovalve
-
-            base = (info.context or {}).get("design_dir") if info is not None and isinstance(info.context, dict) else None
-            try:
-                data = fill_servovalve(data, base)
-            except InputError as exc:
-                raise CrossFieldError([(exc.field, exc.value, exc.expected)]) from None
-        return data
-
 
 class Load(Section):
     mass: Mass | None = Field(None, description="moving mass referred to the piston (give mass or weight)")
@@ -511,7 +492,7 @@ class Performance(Section):
     cue_acceleration: Acceleration | None = Field(None, description="step acceleration cue to check against the stroke")
     velocity_limit: Velocity | None = Field(None, description="actuator velocity limit for the cue-duration check")
     washout_travel: Length | None = Field(None, description="travel from mid-stroke available to the cue (default: half stroke less the cushion)")
-    gravity: Acceleration = Field(9.80665, description="gravity used (the seed rounds it to 384-386 in/s^2)")
+    gravity: Acceleration = Field(G_N, description="gravity used (the seed rounds it to 384-386 in/s^2)")
 
 
 class Requirements(Section):
@@ -573,9 +554,9 @@ class Misalignment(Section):
     """
 
     allowable: q("rad", us="arcmin") = Field(description="permissible angular error of the shaft in the rod-end bearing before metal-to-metal contact")
-    components: dict[str, AngleNN] = Field(description="worst-case angular error (tolerance) of each part, by name, e.g. cylinder_straightness = '0.40 arcmin'")
+    components: dict[str, SmallAngleNN] = Field(description="worst-case angular error (tolerance) of each part, by name, e.g. cylinder_straightness = '0.40 arcmin'")
     distribution: Literal["normal", "uniform"] = Field("normal", description="tolerance convention: normal (tolerance = 3 sigma) or uniform over +/- tolerance")
-    errors: dict[str, SignedAngle] = Field(default_factory=dict, description="actual signed angular error of named components in one assembly (others 0)")
+    errors: dict[str, SmallSignedAngle] = Field(default_factory=dict, description="actual signed angular error of named components in one assembly (others 0)")
     criterion: Literal["three_sigma", "worst_case"] = Field("three_sigma", description="stack compared with the allowable for the warning: three_sigma (seed 000 §3.3) or worst_case")
 
     @model_validator(mode="after")
@@ -585,10 +566,9 @@ class Misalignment(Section):
             problems.append(("components", None, "must name at least one component"))
         for k in self.errors:
             if k not in self.components:
-                import difflib
+                from hydroservo.errors import did_you_mean
 
-                close = difflib.get_close_matches(k, self.components, n=1)
-                hint = f"did you mean '{close[0]}'?" if close else f"components: {', '.join(self.components)}"
+                hint = did_you_mean(k, self.components, "", listing="components")
                 problems.append(("errors", self.errors, f"names '{k}', which is not one of the components ({hint})"))
         if problems:
             raise CrossFieldError(problems)

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-#: Standard atmospheric pressure, Pa (reference state of entrained air).
-P_ATM = 101_325.0
+from hydroservo.units import P_ATM  # reference state of entrained air
+
 #: Ratio of specific heats of air (adiabatic polytropic exponent).
 GAMMA_AIR = 1.4
 

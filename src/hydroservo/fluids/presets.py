@@ -7,13 +7,12 @@ seeds give are marked as such; everything else is listed in ``assumed``.
 
 from __future__ import annotations
 
-import difflib
 import re
 from dataclasses import dataclass, field
 from typing import Any
 
 from hydroservo import units
-from hydroservo.errors import InputError
+from hydroservo.errors import InputError, did_you_mean
 from hydroservo.fluids.density import density_at_temperature
 from hydroservo.fluids.viscosity import CST, WaltherFit, fit_walther, walther_kinematic_viscosity
 
@@ -144,6 +143,5 @@ def get_fluid(name: str) -> Fluid:
     hit = _BY_KEY.get(_key(name))
     if hit is not None:
         return hit
-    close = difflib.get_close_matches(_key(name), list(_BY_KEY), n=1, cutoff=0.5)
-    hint = f"did you mean '{_BY_KEY[close[0]].name}'? " if close else ""
-    raise InputError("fluid", name, f"is not a known fluid; {hint}known fluids: {', '.join(PRESETS)}")
+    raise InputError("fluid", name, f"is not a known fluid{did_you_mean(name, PRESETS, key=_key, cutoff=0.5)}; "
+                                    f"known fluids: {', '.join(PRESETS)}")

@@ -299,7 +299,7 @@ class ChamberLinearisation:
     cap_pressure: float
     rod_pressure: float
     cap_area: float
-    rod_area: float
+    rod_end_area: float  # annulus: the area the rod-chamber pressure acts on
     flow_gain_cap: float
     flow_gain_rod: float
     conductance_cap: float
@@ -318,12 +318,12 @@ class ChamberLinearisation:
     @property
     def oil_stiffness(self) -> float:
         """C_o = A1^2/C1 + A2^2/C2 = beta (A1^2/V1 + A2^2/V2), seed 000 eq. 6.8."""
-        return self.cap_area**2 / self.compliance_cap + self.rod_area**2 / self.compliance_rod
+        return self.cap_area**2 / self.compliance_cap + self.rod_end_area**2 / self.compliance_rod
 
     def state_space(self):
         """The exact linear two-chamber model as (A, B, C, D): states (x, v, p1, p2),
         inputs (spool opening, force along +x), output position."""
-        a1, a2, c1, c2 = self.cap_area, self.rod_area, self.compliance_cap, self.compliance_rod
+        a1, a2, c1, c2 = self.cap_area, self.rod_end_area, self.compliance_cap, self.compliance_rod
         g1, g2, gi = self.conductance_cap, self.conductance_rod, self.conductance_internal
         m = self.mass
         A = np.array([[0.0, 1.0, 0.0, 0.0],
@@ -461,7 +461,7 @@ def chamber_linearisation(design, position: float | None = None, channel=None) -
     b1 = mixture_bulk_modulus_scalar(p1 + patm, beta0, xa, patm, n)
     b2 = mixture_bulk_modulus_scalar(p2 + patm, beta0, xa, patm, n)
     return ChamberLinearisation(
-        position=x0, spool=xv, cap_pressure=p1, rod_pressure=p2, cap_area=a1, rod_area=a2,
+        position=x0, spool=xv, cap_pressure=p1, rod_pressure=p2, cap_area=a1, rod_end_area=a2,
         flow_gain_cap=kq1, flow_gain_rod=kq2,
         conductance_cap=kc1 + ch.get("leak_ext_cap"), conductance_rod=kc2 + ch.get("leak_ext_rod"),
         conductance_internal=ch.get("leak_int"), compliance_cap=v1 / b1, compliance_rod=v2 / b2,
@@ -489,7 +489,7 @@ def equivalent_merritt(lin: ChamberLinearisation) -> MerrittParameters:
     For an asymmetric one the exact model has one more pole-zero pair (the
     pressure-sum mode, about G/C) that nearly cancels; the reduction drops it.
     """
-    a = np.array([lin.cap_area, -lin.rod_area])
+    a = np.array([lin.cap_area, -lin.rod_end_area])
     cinv = np.diag([1.0 / lin.compliance_cap, 1.0 / lin.compliance_rod])
     gi = lin.conductance_internal
     G = np.array([[lin.conductance_cap + gi, -gi], [-gi, lin.conductance_rod + gi]])

@@ -541,7 +541,7 @@ class PlatformResult:
 
 
 #: step-size controller of the platform runs: Gustafsson's predictive rule takes about 25 %
-#: fewer steps than the PI rule on the platform cases at the same accuracy (platform/bench.py)
+#: fewer steps than the PI rule on the platform cases at the same accuracy (bench/platform.py)
 CONTROLLER = "predictive"
 
 

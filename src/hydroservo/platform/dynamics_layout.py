@@ -28,6 +28,7 @@ the actuator's net force on the leg, see dynamics_model).
 from __future__ import annotations
 
 from hydroservo.simulation import layout as CL
+from hydroservo.simulation.slots import Slots
 
 N_LEGS = 6
 N_BODY = 12
@@ -41,73 +42,53 @@ MAX_HYD = 15
 #: degree of the Chebyshev series of the legs' lengths along a waveform command
 CHEB_DEG = 24
 
-_HEADER = (
-    ("base", 18), ("top", 18), ("neutral_height", 1),
-    ("mass", 1), ("cg", 3), ("inertia", 9), ("gravity", 1),   # rigid body incl. the rods (about cg, platform axes)
-    ("minv_body", 36),     # inverse of the (constant) body-frame mass matrix of the Newton-Euler equations
-    ("lmin", N_LEGS),
-    ("leg_bias", N_LEGS),  # position transducers' zero error: each loop holds its leg this much short (legs.scatter)
-    ("nh", 1), ("hyd", MAX_HYD),
-    ("nhead", 1),          # 12, or 13 with the shared supply node y[Y_SUPPLY]
-    # pose command: q_c(t) = q0 + amp * s(t) with the channel's waveform s (unit amplitude) per axis
-    ("cmd_kind", 1), ("cmd_q0", 6), ("cmd_amp", 6), ("cmd_t0", 1), ("cmd_f0", 1), ("cmd_f1", 1),
-    ("cmd_duration", 1), ("cmd_fade", 1),
-    ("n_table", 1), ("table_off", 1),     # table rows: t, q(6), dq(6), ddq(6) -> 19 columns, row-major
-    ("events_on", 1),
-    ("cmd_cached", 1),     # 1: the legs' commands of a constant pose command are already in their blocks
-    ("last_t", 1), ("last_n", 1), ("last_y", N_BODY + 1 + 6 * MAX_HYD),   # the point of the last rhs call
-    # a waveform command moves the pose along one line q0 + amp s: each leg's length as a
-    # Chebyshev series in s on [-1, 1] (with its first and second derivatives)
-    ("cheb_on", 1), ("cheb", 3 * N_LEGS * (CHEB_DEG + 1)),
-    # scratch
-    ("force", N_LEGS), ("scratch", 2600),
-)
+HEADER = Slots()
+PP_BASE = HEADER.add("base", 18)
+PP_TOP = HEADER.add("top", 18)
+PP_NEUTRAL_HEIGHT = HEADER.add("neutral_height")
+PP_MASS = HEADER.add("mass")
+PP_CG = HEADER.add("cg", 3)
+PP_INERTIA = HEADER.add("inertia", 9)
+PP_GRAVITY = HEADER.add("gravity")  # rigid body incl. the rods (about cg, platform axes)
+PP_MINV_BODY = HEADER.add("minv_body", 36)  # inverse of the (constant) body-frame mass matrix of the Newton-Euler equations
+PP_LMIN = HEADER.add("lmin", N_LEGS)
+PP_LEG_BIAS = HEADER.add("leg_bias", N_LEGS)  # position transducers' zero error: each loop holds its leg this much short (legs.scatter)
+PP_NH = HEADER.add("nh")
+PP_HYD = HEADER.add("hyd", MAX_HYD)
+PP_NHEAD = HEADER.add("nhead")  # 12, or 13 with the shared supply node y[Y_SUPPLY]
+# pose command: q_c(t) = q0 + amp * s(t) with the channel's waveform s (unit amplitude) per axis
+PP_CMD_KIND = HEADER.add("cmd_kind")
+PP_CMD_Q0 = HEADER.add("cmd_q0", 6)
+PP_CMD_AMP = HEADER.add("cmd_amp", 6)
+PP_CMD_T0 = HEADER.add("cmd_t0")
+PP_CMD_F0 = HEADER.add("cmd_f0")
+PP_CMD_F1 = HEADER.add("cmd_f1")
+PP_CMD_DURATION = HEADER.add("cmd_duration")
+PP_CMD_FADE = HEADER.add("cmd_fade")
+PP_N_TABLE = HEADER.add("n_table")
+PP_TABLE_OFF = HEADER.add("table_off")  # table rows: t, q(6), dq(6), ddq(6) -> 19 columns, row-major
+PP_EVENTS_ON = HEADER.add("events_on")
+PP_CMD_CACHED = HEADER.add("cmd_cached")  # 1: the legs' commands of a constant pose command are already in their blocks
+PP_LAST_T = HEADER.add("last_t")
+PP_LAST_N = HEADER.add("last_n")
+PP_LAST_Y = HEADER.add("last_y", N_BODY + 1 + 6 * MAX_HYD)  # the point of the last rhs call
+# a waveform command moves the pose along one line q0 + amp s: each leg's length as a
+# Chebyshev series in s on [-1, 1] (with its first and second derivatives)
+PP_CHEB_ON = HEADER.add("cheb_on")
+PP_CHEB = HEADER.add("cheb", 3 * N_LEGS * (CHEB_DEG + 1))
+# scratch
+PP_FORCE = HEADER.add("force", N_LEGS)
+PP_SCRATCH = HEADER.add("scratch", 2600)
 
-PP: dict[str, int] = {}
-_off = 0
-for _name, _len in _HEADER:
-    PP[_name] = _off
-    globals()["PP_" + _name.upper()] = _off
-    _off += _len
-PP_CHAN0 = _off
+PP: dict[str, int] = {name: sl.start for name, sl in HEADER.slices.items()}
+PP_CHAN0 = HEADER.size
 #: scratch workspaces (views carved by dynamics_model.workspace): one per simultaneous use
 WS_SIZE = 520
 N_WS = 5
-HEADER_SIZE = _off
+HEADER_SIZE = HEADER.size
 CHAN_SIZE = CL.N_PARAMS
 TABLE_COLS = 19
 
-PP_BASE: int
-PP_TOP: int
-PP_NEUTRAL_HEIGHT: int
-PP_MASS: int
-PP_CG: int
-PP_INERTIA: int
-PP_GRAVITY: int
-PP_LMIN: int
-PP_NH: int
-PP_HYD: int
-PP_NHEAD: int
-PP_CMD_KIND: int
-PP_CMD_Q0: int
-PP_CMD_AMP: int
-PP_CMD_T0: int
-PP_CMD_F0: int
-PP_CMD_F1: int
-PP_CMD_DURATION: int
-PP_CMD_FADE: int
-PP_N_TABLE: int
-PP_TABLE_OFF: int
-PP_EVENTS_ON: int
-PP_MINV_BODY: int
-PP_CMD_CACHED: int
-PP_LAST_T: int
-PP_LAST_N: int
-PP_LAST_Y: int
-PP_CHEB_ON: int
-PP_CHEB: int
-PP_FORCE: int
-PP_SCRATCH: int
 
 #: switching functions per leg (the channel model's)
 EVENTS_PER_LEG = CL.N_EVENTS

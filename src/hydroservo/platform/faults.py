@@ -49,7 +49,7 @@ from hydroservo.errors import InputError
 from hydroservo.platform import dynamics_layout as D
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult
-from hydroservo.platform.scenarios import (
+from hydroservo.platform.scenario_registry import (
     PlatformSetup,
     amplitude_text,
     axis_amplitude,
@@ -247,7 +247,7 @@ def _power_failure_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dic
                        T("pose", default="", doc="pose held before the failure, e.g. 'z=10 in' (default neutral)"),
                        Q("fail_time", "s", default=0.2, ge=0.0),
                        Q("rate", "Hz", default=100.0, gt=0.0),
-                   ], duration=lambda a: 25.0, metrics=_power_failure_metrics)
+                   ], duration=lambda a: 25.0, metrics=_power_failure_metrics, units=FAULT_METRIC_UNITS)
 def _power_failure(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     t_end = opts["duration"]
     _check_time("power-failure.fail_time", a["fail_time"], t_end)
@@ -301,7 +301,8 @@ def _fault_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
                        Q("frequency", "Hz", default=0.5, gt=0.0),
                        Q("rate", "Hz", default=200.0, gt=0.0),
                    ], duration=lambda a: a["start"] + 0.7 / max(a["approach_velocity"], 1e-6) + 1.0 + 2.0 / a["frequency"]
-                   if a["frequency"] > 0 else 1.0, metrics=_fault_metrics)
+                   if a["frequency"] > 0 else 1.0, metrics=_fault_metrics,
+                   units=FAULT_METRIC_UNITS)
 def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     t_end = opts["duration"]
     k = _leg_index(a["leg"], "jack-bottomed.leg")
@@ -338,7 +339,7 @@ def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
                        T("pose", default="", doc="pose held, e.g. 'z=5 in' (default neutral)"),
                        Q("start", "s", default=0.2, ge=0.0),
                        Q("rate", "Hz", default=1000.0, gt=0.0),
-                   ], duration=lambda a: 3.0, metrics=_fault_metrics)
+                   ], duration=lambda a: 3.0, metrics=_fault_metrics, units=FAULT_METRIC_UNITS)
 def _runaway(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     t_end = opts["duration"]
     k = _leg_index(a["leg"], "runaway.leg")

@@ -36,30 +36,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
-from hydroservo.acceptance.config import AcceptanceConfig
-from hydroservo.cueing.config import CueingConfig
+from hydroservo.design.acceptance import AcceptanceConfig
+from hydroservo.design.base import Angle, Length, LengthNN, Mass, PositiveForce, Pressure, Section, SignedAngle, SignedLength
+from hydroservo.design.cueing import CueingConfig
 from hydroservo.design import load_design
 from hydroservo.design.loader import format_errors
 from hydroservo.design.quantity import q, q_list
 from hydroservo.design.schema import CrossFieldError, Design
 from hydroservo.errors import DesignFileError, InputError
+from hydroservo.units import G_N
 
-Length = q("m")
-LengthNN = q("m", nonnegative=True)
-Angle = q("rad", nonnegative=True)
-SignedAngle = q("rad", positive=False)
-SignedLength = q("m", positive=False)
-Mass = q("kg")
-Force = q("N")
-Pressure = q("Pa")
 
 N_LEGS = 6
-
-
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 Point = q_list("m")
@@ -71,7 +61,7 @@ def _three(v: list[float]) -> list[float]:
     return v
 
 
-class JointCircle(_Section):
+class JointCircle(Section):
     """Six joints on a circle in pairs: pair k is centred at ``phase + 120 k`` degrees and its two
     joints sit ``half_angle`` either side of the centre (radius, half-spacing angle parametrisation)."""
 
@@ -89,7 +79,7 @@ class JointCircle(_Section):
         return v
 
 
-class Geometry(_Section):
+class Geometry(Section):
     base: JointCircle | None = Field(None, description="base joint circle (or give base_joints)")
     top: JointCircle | None = Field(None, description="upper-frame joint circle, platform frame (or give top_joints)")
     base_joints: list[Point] | None = Field(None, description="six base joint centres [x, y, z] in the base frame")
@@ -114,7 +104,7 @@ class Geometry(_Section):
         return self
 
 
-class Scatter(_Section):
+class Scatter(Section):
     """Manufacturing differences between the six jacks (1 sigma), drawn once per platform from
     ``seed``: what makes a real platform's legs, and so its cross-axis motion, unequal."""
 
@@ -126,7 +116,7 @@ class Scatter(_Section):
     seed: int = Field(0, description="random seed of the draw (the same seed, the same platform)")
 
 
-class Legs(_Section):
+class Legs(Section):
     """The six servo-actuators.  Lengths are pivot to pivot; each defaults to the actuator design's
     ``cylinder.pivot_length_*``."""
 
@@ -158,13 +148,13 @@ class Legs(_Section):
         return v
 
 
-class Payload(_Section):
+class Payload(Section):
     mass: Mass | None = Field(None, description="moving mass supported by the legs (give mass or weight)")
-    weight: Force | None = Field(None, description="weight supported by the legs (mass = weight / gravity)")
+    weight: PositiveForce | None = Field(None, description="weight supported by the legs (mass = weight / gravity)")
     cg: Point = Field(description="centre of gravity [x, y, z] in the platform frame")
     inertia: q_list("kg*m**2") = Field(description="principal moments [Ixx, Iyy, Izz] about the cg, platform axes")
     products: q_list("kg*m**2") | None = Field(None, description="products of inertia [Ixy, Ixz, Iyz] (default 0)")
-    gravity: q("m/s**2") = Field(9.80665, description="gravity")
+    gravity: q("m/s**2") = Field(G_N, description="gravity")
     includes_rods: bool = Field(False, description="the payload mass already includes the actuators' rods and pistons "
                                                    "(otherwise the coupled dynamics adds them at the upper joints)")
 
@@ -188,7 +178,7 @@ class Payload(_Section):
         return self
 
 
-class Pilot(_Section):
+class Pilot(Section):
     position: Point = Field(description="pilot reference point [x, y, z] in the platform frame")
 
     @field_validator("position")
@@ -197,7 +187,7 @@ class Pilot(_Section):
         return _three(v)
 
 
-class Accelerometer(_Section):
+class Accelerometer(Section):
     name: str = Field(description="accelerometer name")
     position: Point = Field(description="position [x, y, z] in the platform frame")
 
@@ -207,7 +197,7 @@ class Accelerometer(_Section):
         return _three(v)
 
 
-class PlatformFile(_Section):
+class PlatformFile(Section):
     title: str = Field(description="platform name")
     source: str = Field("", description="where the values come from")
     geometry: Geometry

@@ -47,14 +47,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 from scipy.linalg import eigh
 from scipy.optimize import least_squares
 
 from hydroservo.calcs.stiffness import oil_column_stiffness
+from hydroservo.design.base import Section
 from hydroservo.design.loader import format_errors
 from hydroservo.design.quantity import q, q_list
-from hydroservo.errors import DesignFileError, InputError
+from hydroservo.errors import DesignFileError, InputError, did_you_mean
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import body_mass_matrix, rigid_body
 from hydroservo.platform.geometry import Platform, circle_joints, _neutral_height
@@ -66,11 +67,7 @@ LABEL = {"surge_pitch": "surge-pitch", "heave": "heave", "sway_roll": "sway-roll
 
 # --- the data file ---------------------------------------------------------------------------
 
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class ModeSet(_Section):
+class ModeSet(Section):
     """Natural frequencies at one operating point: every leg's piston at ``leg_position`` from
     its cap end, the platform level (the seed's S)."""
 
@@ -83,7 +80,7 @@ class ModeSet(_Section):
     note: str = ""
 
 
-class LegLoad(_Section):
+class LegLoad(Section):
     """Static load per leg with the platform level and centred at one leg length."""
 
     leg_length: q("m") = Field(description="pivot-to-pivot leg length")
@@ -92,7 +89,7 @@ class LegLoad(_Section):
     note: str = ""
 
 
-class ModeData(_Section):
+class ModeData(Section):
     title: str = ""
     source: str = ""
     modes: list[ModeSet] = Field(default_factory=list)
@@ -321,11 +318,7 @@ def identify(platform: Platform, data: ModeData, fit=DEFAULT_FIT, prior_sigma: d
     (module docstring: model, priors, uncertainty)."""
     unknown = [f for f in fit if f not in PARAMS]
     if unknown:
-        import difflib
-
-        hint = difflib.get_close_matches(unknown[0], PARAMS, n=1)
-        raise InputError("--fit", unknown[0], "must be one of " + ", ".join(PARAMS)
-                         + (f" (did you mean {hint[0]}?)" if hint else ""))
+        raise InputError("--fit", unknown[0], "must be one of " + ", ".join(PARAMS) + did_you_mean(unknown[0], PARAMS))
     fit = list(dict.fromkeys(fit))
     start = Candidate.start(platform)
     ds = _data_list(data)

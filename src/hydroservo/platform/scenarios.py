@@ -1,129 +1,40 @@
-"""Scenarios of the coupled six-leg platform (``hydroservo platform simulate``).
+"""The built-in scenarios of the coupled six-leg platform, and running any registered one
+(``hydroservo platform simulate``).
 
-Each scenario declares quantity-string parameters (as the single-channel scenarios do,
-simulation.scenarios), builds the pose command of the :class:`PlatformModel`, starts
-from the equilibrium at the initial pose and computes its metrics from the
-:class:`PlatformResult`.  An amplitude is a length for x / y / z and an angle for
-roll / pitch / yaw, so it is parsed against the axis (``"2 in"``, ``"3 deg"``).
+Each scenario (hold, step, sine, heave-sine, chirp here; the fault cases of
+:mod:`hydroservo.platform.faults`) registers in :mod:`hydroservo.platform.scenario_registry`,
+starts from the equilibrium at the initial pose and computes its metrics from the
+:class:`PlatformResult`.
 """
 
 from __future__ import annotations
 
-import difflib
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from hydroservo import units
-from hydroservo.calcs.registry import Param, Q, T
-from hydroservo.errors import InputError
-from hydroservo.platform import kinematics as K
-from hydroservo.platform.dynamics import PlatformModel, PlatformResult, run_platform
+from hydroservo.calcs.registry import Q, T
+from hydroservo.errors import InputError, did_you_mean
+from hydroservo.platform.dynamics import PlatformModel, PlatformResult
 from hydroservo.platform.geometry import Platform
-from hydroservo.simulation.scenarios import convert_params, output_grid
+from hydroservo.platform.scenario_registry import (
+    COMMON_METRIC_UNITS,
+    PLATFORM_SCENARIOS,
+    PlatformSetup,
+    amplitude_text,
+    axis_amplitude,
+    axis_index,
+    check_reach,
+    parse_pose_text,
+    platform_scenario,
+)
+from hydroservo.simulation.scenarios import output_grid
 from hydroservo.simulation.solver import check_method
-
-_AXIS_ALIASES = {"surge": "x", "longitudinal": "x", "sway": "y", "lateral": "y", "heave": "z", "vertical": "z"}
-
-
-def axis_index(name: str) -> int:
-    ax = _AXIS_ALIASES.get(name.strip().lower(), name.strip().lower())
-    if ax not in K.AXES:
-        raise InputError("axis", name, f"must be one of {', '.join(K.AXES)} (or surge, sway, heave)")
-    return K.AXES.index(ax)
-
-
-def amplitude_text(axis: int, text: str | None, linear: str, angular: str) -> str:
-    """The amplitude as given, or the scenario's default for the axis' kind (a length on
-    x/y/z, an angle on roll/pitch/yaw), so that ``--set axis=pitch`` alone runs."""
-    return text if text is not None else (linear if axis < 3 else angular)
-
-
-def axis_amplitude(axis: int, text: str, field: str = "amplitude") -> float:
-    return units.parse(text, "m" if axis < 3 else "rad", field)
-
-
-def check_reach(model: PlatformModel, poses, text: str, field: str = "amplitude") -> None:
-    """Every pose a command visits must keep every leg within its stroke (inverse kinematics
-    against the legs' length range), as the channel's scenarios keep the piston within its
-    stroke: otherwise the run drives jacks into their stops and reports that as a response."""
-    pl = model.platform
-    for q in poses:
-        lengths = K.inverse(pl, np.asarray(q, float))
-        lo, hi = float(np.min(lengths)), float(np.max(lengths))
-        if lo < pl.length_min - 1e-9 or hi > pl.length_max + 1e-9:
-            raise InputError(field, text, f"drives the legs beyond their stroke: the pose needs leg lengths "
-                                          f"{units.format_quantity(lo, 'm')} .. {units.format_quantity(hi, 'm')}, the legs "
-                                          f"reach {units.format_quantity(pl.length_min, 'm')} .. "
-                                          f"{units.format_quantity(pl.length_max, 'm')}")
-
-
-@dataclass
-class PlatformSetup:
-    model: PlatformModel
-    y0: np.ndarray
-    t_end: float
-    t_eval: np.ndarray
-    tstops: list[float] | None
-    rtol: float
-    info: dict
-
-
-@dataclass(frozen=True)
-class PlatformScenario:
-    name: str
-    doc: str
-    params: tuple[Param, ...]
-    prepare: Callable[[PlatformModel, dict, dict], PlatformSetup]
-    metrics: Callable[[PlatformResult, PlatformSetup, dict], dict]
-    duration: Callable[[dict], float]
-
-    def convert(self, raw: dict[str, Any]) -> dict[str, Any]:
-        return convert_params(self.name, self.params, raw)
-
-    def run(self, model: PlatformModel, args: dict, opts: dict) -> PlatformResult:
-        st = self.prepare(model, args, opts)
-        r = run_platform(st.model, st.y0, st.t_end, st.t_eval, rtol=st.rtol, tstops=st.tstops, scenario=self.name,
-                         method=opts.get("method", "rodas5p"))
-        r.metrics = common_metrics(r) | self.metrics(r, st, args)
-        return r
-
-
-PLATFORM_SCENARIOS: dict[str, PlatformScenario] = {}
-
-
-def platform_scenario(name: str, doc: str, params: list[Param], duration: Callable[[dict], float], metrics: Callable):
-    def deco(fn):
-        PLATFORM_SCENARIOS[name] = PlatformScenario(name, doc, tuple(params), fn, metrics, duration)
-        return fn
-
-    return deco
-
 
 def _setup(model: PlatformModel, q0, opts, rate, tstops=None, **info) -> PlatformSetup:
     y0 = model.equilibrium(q0)
     return PlatformSetup(model, y0, opts["duration"], output_grid(opts["duration"], rate), tstops, opts["rtol"], info)
-
-
-def common_metrics(r: PlatformResult) -> dict:
-    """Leg forces, chamber pressures and the pilot's specific force over the run."""
-    f = r.leg("force")
-    m = {"peak_leg_force": float(np.max(f)), "min_leg_force": float(np.min(f)),
-         "peak_chamber_pressure": float(max(np.max(r.leg(n)) for n in ("p1", "p2", "p1l", "p2l"))),
-         "min_chamber_pressure": float(min(np.min(r.leg(n)) for n in ("p1", "p2", "p1l", "p2l"))),
-         "max_tracking_error_translation": float(np.max(np.abs(r.pose()[:, :3] - r.pose_command()[:, :3]))),
-         "max_tracking_error_rotation": float(np.max(np.abs(r.pose()[:, 3:] - r.pose_command()[:, 3:]))),
-         "steps": float(r.stats["steps"]), "wall_time": float(r.stats["wall_time"])}
-    pilot = r.model.platform.pilot
-    if pilot is not None:
-        fs, _ = r.point_kinematics(pilot)
-        g = r.model.platform.gravity
-        m["peak_pilot_acceleration"] = float(np.max(np.linalg.norm(fs - fs[0], axis=1)))  # change of specific force
-        m["peak_pilot_specific_force_z"] = float(np.max(np.abs(fs[:, 2]))) / g
-    return m
 
 
 def _harmonic(r: PlatformResult, axis: int, frequency: float, t_from: float) -> dict:
@@ -175,7 +86,7 @@ def _step_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
     T("amplitude", default=None, doc="step size: a length for x/y/z, an angle for roll/pitch/yaw (default 1 in or 1 deg)"),
     Q("start", "s", default=0.05, ge=0.0),
     Q("rate", "Hz", default=1000.0, gt=0.0),
-], duration=lambda a: 2.0, metrics=_step_metrics)
+], duration=lambda a: 2.0, metrics=_step_metrics, units={"final_value": ""})
 def _step(model, a, opts):
     ax = axis_index(a["axis"])
     if not 0.0 <= a["start"] < opts["duration"]:
@@ -253,17 +164,16 @@ def _chirp(model, a, opts):
     return _setup(model, np.zeros(6), opts, a["rate"])
 
 
-def parse_pose_text(text: str) -> np.ndarray:
-    """'z=10 in, pitch=5 deg' -> pose vector (SI)."""
-    items = {}
-    for part in (text or "").split(","):
-        if not part.strip():
-            continue
-        if "=" not in part:
-            raise InputError("pose", part, "must be axis=quantity, e.g. 'z=10 in'")
-        k, v = part.split("=", 1)
-        items[k.strip()] = v.strip()
-    return K.parse_pose(items)
+def metric_units() -> dict[str, str]:
+    """Display unit of every metric a platform scenario returns: those of
+    ``common_metrics``, the channel's (simulation.run) and each registered scenario's
+    (the fault cases' included: they register when this module is imported)."""
+    from hydroservo.simulation.run import METRIC_UNITS
+
+    out = {**METRIC_UNITS, **COMMON_METRIC_UNITS}
+    for sc in PLATFORM_SCENARIOS.values():
+        out.update(sc.units)
+    return out
 
 
 def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | None = None, *,
@@ -271,8 +181,7 @@ def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | No
                       model: PlatformModel | None = None, method: str = "rodas5p") -> PlatformResult:
     """Run platform scenario ``name`` with quantity-string ``params`` (``method``: the solver's)."""
     if name not in PLATFORM_SCENARIOS:
-        hint = difflib.get_close_matches(name, PLATFORM_SCENARIOS, n=1)
-        raise InputError("scenario", name, f"is not a platform scenario{'; did you mean ' + repr(hint[0]) + '?' if hint else ''} "
+        raise InputError("scenario", name, f"is not a platform scenario{did_you_mean(name, PLATFORM_SCENARIOS)} "
                                            f"(scenarios: {', '.join(PLATFORM_SCENARIOS)})")
     sc = PLATFORM_SCENARIOS[name]
     args = sc.convert(params or {})
@@ -295,6 +204,5 @@ def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | No
         raise
 
 
-# the fault cases (seed 000 §1.3, §7.2: hydroservo.platform.faults) register themselves here; imported last because they use
-# this module's decorator
-import hydroservo.platform.faults  # noqa: E402,F401
+# the fault cases of seed 000 §1.3 and §7.2 register after the built-in scenarios (the order of the listings)
+from hydroservo.platform import faults  # noqa: E402,F401

@@ -47,18 +47,6 @@ STEPS: tuple[tuple[str, str], ...] = (
     ("write", "writing files"),
 )
 
-_BUILDERS = {
-    "design": S.design_section,
-    "structure": S.structure_section,
-    "vibration": S.vibration_section,
-    "bearings": S.bearings_section,
-    "cushions": S.cushions_section,
-    "servovalve": S.valve_section,
-    "control": S.control_section,
-    "performance": S.performance_section,
-    "validation": S.validation_section,
-}
-
 
 @dataclass
 class ReportResult:
@@ -135,9 +123,9 @@ def build_report(design, outdir: str | Path, units: str = "both", *, design_path
     done("analysis", t0)
     built: dict[str, S.Section] = {}
     for step, _ in STEPS:
-        if step in _BUILDERS:
+        if step in S.BUILDERS:
             t0 = time.perf_counter()
-            built[step] = _BUILDERS[step](ctx)
+            built[step] = S.BUILDERS[step](ctx)
             done(step, t0)
     t0 = time.perf_counter()
     ctx.results["headline"] = S.headline(ctx)

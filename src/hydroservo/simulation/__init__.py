@@ -1,4 +1,5 @@
-"""Simulation layer: the compiled stiff integrator (and, later, the scenarios).
+"""Simulation layer: the compiled stiff integrators (Rosenbrock and BDF), the servo-actuator
+channel model and its scenarios, and the direct-drive valve of seed 002.
 
 See docs/solver.md.  Importing this package is cheap; the compiled kernel is
 loaded from numba's cache on the first :func:`solve` call.

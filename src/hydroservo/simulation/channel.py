@@ -18,7 +18,7 @@ import numpy as np
 
 from hydroservo.analysis.derived import Derived, derive
 from hydroservo.analysis.losses import NULL_LEAKAGE_FRACTION, PUMP_BAND_FRACTION, bearing_terms, null_leakage_conductance
-from hydroservo.calcs import registry
+from hydroservo.calcs import lookup
 from hydroservo.calcs.valve import land_coefficient_from_rating, velocity_with_rated_flow
 from hydroservo.design.schema import Cushion, Design
 from hydroservo.errors import InputError
@@ -515,7 +515,7 @@ def _metering_area(design: Design, x: Derived, port_area: float, p: np.ndarray, 
         other = (p[sl["leak_ext_cap"]][0] * dp + p[sl["leak_coef"]][0] * (dp - (ps - p1))
                  + p[sl["k_land"]][0] * bias_open * math.sqrt(dp))
         try:
-            out = registry.get("metering_orifice").run_si(
+            out = lookup.get("metering_orifice").run_si(
                 cap_area=x.cap_area, rod_end_area=x.rod_end_area, supply_pressure=ps, return_pressure=pr, load=load,
                 friction=design.load.coulomb_friction, retraction_velocity=sf.retraction_velocity,
                 discharge_coefficient=sf.discharge_coefficient, density=x.fluid.density, other_outflow=other)
@@ -571,7 +571,7 @@ def coil_time_constant(design: Design) -> float:
 
 
 def _lowest_natural_frequency(design: Design, x: Derived) -> float:
-    out = registry.get("oil_column").run_si(
+    out = lookup.get("oil_column").run_si(
         bulk_modulus=x.fluid.effective_bulk_modulus, cap_area=x.cap_area, rod_end_area=x.rod_end_area,
         stroke=design.cylinder.stroke,
         cap_end_line_volume=design.cylinder.line_volume_cap + design.cylinder.dead_volume_cap,

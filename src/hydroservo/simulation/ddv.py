@@ -1,6 +1,6 @@
 """Seed 002 direct-drive servovalve: parameters, step and frequency responses, calc ``ddv_response``.
 
-Source: seed 002 (../shared/seeds/002_e3a594d2c9accce7.txt) §3.1-3.4: the
+Source: seed 002 (Warm Gas TVC Design Study, final technical report, NASA contract NAS8-28651) §3.1-3.4: the
 permanent-magnet torque motor (eqs. 1-5), the spool valve with radial
 clearance and underlap (eqs. 10-16), the chamber compressibility (eqs. 17-18),
 the piston load (eq. 19), the spool-end orifice damping (eqs. 20-22) and the

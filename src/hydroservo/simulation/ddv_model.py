@@ -1,6 +1,6 @@
 """Compiled right-hand side of the seed 002 direct-drive servovalve with its test load.
 
-Source: seed 002 (../shared/seeds/002_e3a594d2c9accce7.txt) §3, "High contaminant
+Source: seed 002 (Warm Gas TVC Design Study, final technical report, NASA contract NAS8-28651) §3, "High contaminant
 direct drive servovalve"; equations and the parameter reasoning in
 docs/physics/direct-drive-servovalve.md.  Everything here is SI floats
 (Pa gauge for pressures, m, s, A, V); the Python side
@@ -63,6 +63,7 @@ import numba as nb
 
 from hydroservo.calcs import valve as _valve
 from hydroservo.fluids import bulk_modulus as _bulk
+from hydroservo.simulation.slots import Slots
 from hydroservo.simulation.solver_types import rhs_function
 
 _jit = nb.njit(cache=True, error_model="numpy")
@@ -91,97 +92,63 @@ Y_I, Y_X, Y_V, Y_PE1, Y_PE2, Y_P1, Y_P2, Y_Y, Y_YD = range(N_STATES)
 MAX_STEPS = 16
 
 # --- parameter vector ---------------------------------------------------------------
-_PARAMS = (
-    # supply and fluid
-    ("supply_pressure", 1), ("return_pressure", 1), ("p_atm", 1),
-    ("orifice_constant", 1),          # sqrt(2 / rho), m^2/(s N^0.5)
-    ("bulk_modulus", 1), ("air_fraction", 1), ("polytropic", 1),
-    ("dp_transition", 1),             # regularisation pressure of the orifice law (metering lands), Pa
-    ("dp_transition_end", 1),         # the same for the end-plug orifices (their drop at rest is a few kPa)
-    # metering (eqs. 10-12)
-    ("area_gradient", 1),             # W = slot count x slot width, m
-    ("radial_clearance", 1),          # c_r, m
-    ("underlap_1", 1), ("underlap_2", 1), ("underlap_3", 1), ("underlap_4", 1),  # u per land, m
-    ("discharge_coefficient", 1),     # Cd of the metering lands
-    ("flow_force_coef", 1),           # 2 Cd Cv cos(theta); 0 switches flow forces off
-    # torque motor and spool (eqs. 1-4 referred to the spool)
-    ("force_constant", 1),            # K_f = K_t / r, N/A (also the back-emf constant, V s/m)
-    ("net_stiffness", 1),             # k_pivot - k_mag, N/m
-    ("moving_mass", 1),               # J_a / r^2 (armature, torsion bar, spool), kg
-    ("viscous_damping", 1),           # B_a referred to the spool, N s/m
-    ("coil_resistance", 1), ("coil_inductance", 1),
-    ("amp_resistance", 1),            # r_p of eq. 1 (current-feedback amplifier), ohm
-    ("supply_voltage", 1),            # amplifier output limit, V
-    # spool-end damping (eqs. 20-22)
-    ("end_area", 1),                  # A_s, m^2
-    ("end_volume", 1),                # V_e at null, m^3
-    ("leak_conductance", 1),          # K of the clearance path supply -> end chamber, m^3/(s Pa)
-    ("damping_orifice_coef", 1),      # Cd A_o sqrt(2/rho) of one end-plug orifice
-    ("damping_mode", 1),              # 0 quasi-static (seed eqs. 20-21), 1 compressible end chambers
-    ("cavitation_pressure", 1),       # gauge pressure floor of the quasi-static end chambers, Pa
-    # piston load (eqs. 15-19)
-    ("piston_area", 1), ("neutral_length", 1), ("load_mass", 1), ("load_damping", 1), ("load_spring", 1),
-    ("min_volume", 1),                # floor of every oil volume, m^3
-    # current command
-    ("cmd_type", 1),                  # 0 staircase, 1 sine
-    ("sine_offset", 1), ("sine_amplitude", 1), ("sine_frequency", 1), ("sine_t0", 1),
-    ("n_steps", 1), ("step_t", MAX_STEPS), ("step_i", MAX_STEPS),
-)
+PARAMS = Slots()
+# supply and fluid
+P_SUPPLY_PRESSURE = PARAMS.add("supply_pressure")
+P_RETURN_PRESSURE = PARAMS.add("return_pressure")
+P_P_ATM = PARAMS.add("p_atm")
+P_ORIFICE_CONSTANT = PARAMS.add("orifice_constant")  # sqrt(2 / rho), m^2/(s N^0.5)
+P_BULK_MODULUS = PARAMS.add("bulk_modulus")
+P_AIR_FRACTION = PARAMS.add("air_fraction")
+P_POLYTROPIC = PARAMS.add("polytropic")
+P_DP_TRANSITION = PARAMS.add("dp_transition")  # regularisation pressure of the orifice law (metering lands), Pa
+P_DP_TRANSITION_END = PARAMS.add("dp_transition_end")  # the same for the end-plug orifices (their drop at rest is a few kPa)
+# metering (eqs. 10-12)
+P_AREA_GRADIENT = PARAMS.add("area_gradient")  # W = slot count x slot width, m
+P_RADIAL_CLEARANCE = PARAMS.add("radial_clearance")  # c_r, m
+P_UNDERLAP_1 = PARAMS.add("underlap_1")
+P_UNDERLAP_2 = PARAMS.add("underlap_2")
+P_UNDERLAP_3 = PARAMS.add("underlap_3")
+P_UNDERLAP_4 = PARAMS.add("underlap_4")  # u per land, m
+P_DISCHARGE_COEFFICIENT = PARAMS.add("discharge_coefficient")  # Cd of the metering lands
+P_FLOW_FORCE_COEF = PARAMS.add("flow_force_coef")  # 2 Cd Cv cos(theta); 0 switches flow forces off
+# torque motor and spool (eqs. 1-4 referred to the spool)
+P_FORCE_CONSTANT = PARAMS.add("force_constant")  # K_f = K_t / r, N/A (also the back-emf constant, V s/m)
+P_NET_STIFFNESS = PARAMS.add("net_stiffness")  # k_pivot - k_mag, N/m
+P_MOVING_MASS = PARAMS.add("moving_mass")  # J_a / r^2 (armature, torsion bar, spool), kg
+P_VISCOUS_DAMPING = PARAMS.add("viscous_damping")  # B_a referred to the spool, N s/m
+P_COIL_RESISTANCE = PARAMS.add("coil_resistance")
+P_COIL_INDUCTANCE = PARAMS.add("coil_inductance")
+P_AMP_RESISTANCE = PARAMS.add("amp_resistance")  # r_p of eq. 1 (current-feedback amplifier), ohm
+P_SUPPLY_VOLTAGE = PARAMS.add("supply_voltage")  # amplifier output limit, V
+# spool-end damping (eqs. 20-22)
+P_END_AREA = PARAMS.add("end_area")  # A_s, m^2
+P_END_VOLUME = PARAMS.add("end_volume")  # V_e at null, m^3
+P_LEAK_CONDUCTANCE = PARAMS.add("leak_conductance")  # K of the clearance path supply -> end chamber, m^3/(s Pa)
+P_DAMPING_ORIFICE_COEF = PARAMS.add("damping_orifice_coef")  # Cd A_o sqrt(2/rho) of one end-plug orifice
+P_DAMPING_MODE = PARAMS.add("damping_mode")  # 0 quasi-static (seed eqs. 20-21), 1 compressible end chambers
+P_CAVITATION_PRESSURE = PARAMS.add("cavitation_pressure")  # gauge pressure floor of the quasi-static end chambers, Pa
+# piston load (eqs. 15-19)
+P_PISTON_AREA = PARAMS.add("piston_area")
+P_NEUTRAL_LENGTH = PARAMS.add("neutral_length")
+P_LOAD_MASS = PARAMS.add("load_mass")
+P_LOAD_DAMPING = PARAMS.add("load_damping")
+P_LOAD_SPRING = PARAMS.add("load_spring")
+P_MIN_VOLUME = PARAMS.add("min_volume")  # floor of every oil volume, m^3
+# current command
+P_CMD_TYPE = PARAMS.add("cmd_type")  # 0 staircase, 1 sine
+P_SINE_OFFSET = PARAMS.add("sine_offset")
+P_SINE_AMPLITUDE = PARAMS.add("sine_amplitude")
+P_SINE_FREQUENCY = PARAMS.add("sine_frequency")
+P_SINE_T0 = PARAMS.add("sine_t0")
+P_N_STEPS = PARAMS.add("n_steps")
+P_STEP_T = PARAMS.add("step_t", MAX_STEPS)
+P_STEP_I = PARAMS.add("step_i", MAX_STEPS)
 
-PARAM_SLICES: dict[str, slice] = {}
-_off = 0
-for _name, _len in _PARAMS:
-    PARAM_SLICES[_name] = slice(_off, _off + _len)
-    globals()["P_" + _name.upper()] = _off
-    _off += _len
-N_PARAMS = _off
-PARAM_NAMES = tuple(n for n, _ in _PARAMS)
+PARAM_SLICES: dict[str, slice] = PARAMS.slices
+N_PARAMS = PARAMS.size
+PARAM_NAMES = PARAMS.names
 
-P_SUPPLY_PRESSURE: int
-P_RETURN_PRESSURE: int
-P_P_ATM: int
-P_ORIFICE_CONSTANT: int
-P_BULK_MODULUS: int
-P_AIR_FRACTION: int
-P_POLYTROPIC: int
-P_DP_TRANSITION: int
-P_DP_TRANSITION_END: int
-P_AREA_GRADIENT: int
-P_RADIAL_CLEARANCE: int
-P_UNDERLAP_1: int
-P_UNDERLAP_2: int
-P_UNDERLAP_3: int
-P_UNDERLAP_4: int
-P_DISCHARGE_COEFFICIENT: int
-P_FLOW_FORCE_COEF: int
-P_FORCE_CONSTANT: int
-P_NET_STIFFNESS: int
-P_MOVING_MASS: int
-P_VISCOUS_DAMPING: int
-P_COIL_RESISTANCE: int
-P_COIL_INDUCTANCE: int
-P_AMP_RESISTANCE: int
-P_SUPPLY_VOLTAGE: int
-P_END_AREA: int
-P_END_VOLUME: int
-P_LEAK_CONDUCTANCE: int
-P_DAMPING_ORIFICE_COEF: int
-P_DAMPING_MODE: int
-P_CAVITATION_PRESSURE: int
-P_PISTON_AREA: int
-P_NEUTRAL_LENGTH: int
-P_LOAD_MASS: int
-P_LOAD_DAMPING: int
-P_LOAD_SPRING: int
-P_MIN_VOLUME: int
-P_CMD_TYPE: int
-P_SINE_OFFSET: int
-P_SINE_AMPLITUDE: int
-P_SINE_FREQUENCY: int
-P_SINE_T0: int
-P_N_STEPS: int
-P_STEP_T: int
-P_STEP_I: int
 
 CMD_STEPS, CMD_SINE = 0, 1
 

@@ -9,7 +9,6 @@ computes its metrics.  ``hydroservo simulate`` and the Python API call
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -20,7 +19,7 @@ import numpy as np
 from hydroservo import units
 from hydroservo.calcs.registry import Param, Q, T
 from hydroservo.design.schema import Design
-from hydroservo.errors import InputError
+from hydroservo.errors import InputError, did_you_mean
 from hydroservo.simulation import end_stops
 from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
@@ -122,8 +121,7 @@ def convert_params(scenario: str, params, raw: dict[str, Any]) -> dict[str, Any]
     known = {p.name: p for p in params}
     for k in raw:
         if k not in known:
-            hint = difflib.get_close_matches(k, known, n=1)
-            extra = f"; did you mean '{hint[0]}'?" if hint else f"; parameters: {', '.join(known) or 'none'}"
+            extra = did_you_mean(k, known, listing="parameters") if known else "; parameters: none"
             raise InputError(f"{scenario}.{k}", raw[k], f"is not a parameter of scenario '{scenario}'{extra}")
     return {p.name: (p.convert(raw[p.name], scenario) if p.name in raw else p.default) for p in params}
 
@@ -588,8 +586,7 @@ def simulate(design: Design, name: str, params: dict[str, Any] | None = None, *,
     (states m_in, m_out) for a conservation check.  ``method``: the solver's method
     (:data:`hydroservo.simulation.solver.METHODS`)."""
     if name not in SCENARIOS:
-        hint = difflib.get_close_matches(name, SCENARIOS, n=1)
-        raise InputError("scenario", name, f"is not a scenario{'; did you mean ' + repr(hint[0]) + '?' if hint else ''} "
+        raise InputError("scenario", name, f"is not a scenario{did_you_mean(name, SCENARIOS)} "
                                            f"(scenarios: {', '.join(SCENARIOS)})")
     sc = SCENARIOS[name]
     args = sc.convert(params or {})
@@ -603,4 +600,11 @@ def simulate(design: Design, name: str, params: dict[str, Any] | None = None, *,
     return sc.run(ch, args, {"duration": t_end, "rtol": rtol, "bookkeeping": bookkeeping, "method": method})
 
 
-__all__ = ["SCENARIOS", "Scenario", "simulate"]
+def valve_steps_metric_units(metrics: dict) -> dict[str, str]:
+    """Display unit of each metric of scenario ``valve-steps`` (the direct-drive servovalve of
+    simulation.ddv, seed 002 §3.3; it runs the valve model, not a channel scenario above): the
+    settling times in s and the -90 degree frequency in Hz; the others are shown as plain numbers."""
+    return {k: "s" if k.startswith("settling_time") else ("Hz" if k == "phase_90_frequency" else "") for k in metrics}
+
+
+__all__ = ["SCENARIOS", "Scenario", "simulate", "valve_steps_metric_units"]

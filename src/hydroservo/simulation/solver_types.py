@@ -35,42 +35,9 @@ from numba.core.ccallback import CFunc
 from numba.core.dispatcher import Dispatcher
 from numba.experimental.function_type import _get_jit_address, _get_wrapper_address
 
+from hydroservo._startup import load_cached_kernels_without_refresh
 
-def _load_cached_code_without_refresh() -> None:
-    """Let numba load cached machine code without first initialising its whole CPU target.
-
-    Before it loads a function from the disk cache numba "refreshes" the target context:
-    it imports every module that implements a Python or NumPy feature in nopython code
-    (``numba.np.npyimpl``, ``arraymath``, ``linalg``, the random generators, typed
-    containers, ...; ~0.24 s, and ~0.1 s more to tear them down at exit), and through
-    ``arraymath`` probes ``scipy.linalg.cython_blas`` (~0.2 s more).  Loading cached code
-    needs none of it: the cached library is complete object code, linked against the C
-    helpers that the context registers when it is created and against the reference-counting
-    runtime, which is still initialised here.  Anything that really compiles goes through
-    numba's compiler, which refreshes the context itself (``CompilerBase.__init__``), so a
-    cache miss compiles exactly as before.  This keeps a second ``hydroservo simulate`` off
-    all of that (the < 2 s second start; docs/performance.md).
-
-    The method replaced is ``numba.core.caching.Cache.load_overload`` (numba 0.68: refresh,
-    then ``_load_overload`` under an I/O guard); ``tests/test_simulation.py::
-    test_cli_simulate_start_path_stays_light`` checks that a cached start never refreshes.
-    """
-    from numba.core import caching
-    from numba.core.runtime import rtsys
-
-    if getattr(caching.Cache.load_overload, "_hydroservo", False):
-        return
-
-    def load_overload(self, sig, target_context):
-        rtsys.initialize(target_context)  # cached code calls the runtime's allocator
-        with self._guard_against_spurious_io_errors():
-            return self._load_overload(sig, target_context)
-
-    load_overload._hydroservo = True
-    caching.Cache.load_overload = load_overload
-
-
-_load_cached_code_without_refresh()
+load_cached_kernels_without_refresh()  # a cached kernel loads without numba's target refresh (hydroservo._startup)
 
 _vec = types.float64[::1]
 _mat = types.float64[:, ::1]

@@ -18,7 +18,6 @@ DesignFileError, CLI exit 2).
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import json
 import math
@@ -32,7 +31,7 @@ from hydroservo import units
 from hydroservo.design.loader import parse_design
 from hydroservo.design.quantity import unit_of
 from hydroservo.design.schema import Design
-from hydroservo.errors import DesignFileError, InputError
+from hydroservo.errors import InputError, did_you_mean
 
 METHODS = ("grid", "random", "lhs")
 LINEAR_OUTPUTS = {
@@ -62,8 +61,7 @@ def _field_info(path: str):
             raise InputError("parameter", path, f"is not a design-file field ('{'.'.join(parts[:i])}' has no sub-fields)")
         fields = model.model_fields
         if part not in fields:
-            close = difflib.get_close_matches(part, fields, n=1, cutoff=0.6)
-            hint = f"; did you mean '{close[0]}'?" if close else f"; expected one of: {', '.join(fields)}"
+            hint = did_you_mean(part, fields, listing="expected one of")
             raise InputError("parameter", path, f"is not a design-file field ('{part}' unknown{hint})")
         info = fields[part]
         model = _unwrap_model(info.annotation)
@@ -312,9 +310,8 @@ def _output_unit(name: str, quantities: dict, scenarios: set[str]) -> str:
     if name.startswith("linear."):
         raise InputError("outputs", name, f"is not a linear result; expected one of: {', '.join(LINEAR_OUTPUTS)}")
     if name not in quantities:
-        close = difflib.get_close_matches(name, quantities, n=1, cutoff=0.6)
         raise InputError("outputs", name, "is not a calc quantity, 'sim.<scenario>.<metric>' or linear result"
-                         + (f"; did you mean '{close[0]}'?" if close else " (see `hydroservo calc DESIGN --json`)"))
+                         + (did_you_mean(name, quantities) or " (see `hydroservo calc DESIGN --json`)"))
     it = quantities[name]
     if it.unit == "text" or not isinstance(it.value, (int, float)):
         raise InputError("outputs", name, "is not a scalar quantity (lists and text cannot be study outputs)")
@@ -330,9 +327,8 @@ def load_study(path: str | Path) -> Study:
     known = {"study", "parameters", "outputs", "simulation", "constraints", "objective", "optimize"}
     for k in data:
         if k not in known:
-            close = difflib.get_close_matches(k, known, n=1)
             raise InputError(k, data[k] if not isinstance(data[k], dict) else "{...}",
-                             f"is not a study-file table{'; did you mean ' + repr(close[0]) + '?' if close else ''} (expected: {', '.join(sorted(known))})")
+                             f"is not a study-file table{did_you_mean(k, sorted(known))} (expected: {', '.join(sorted(known))})")
     st = data.get("study")
     if not isinstance(st, dict):
         raise InputError("study", "<missing>", "table [study] with 'design' (the base design file) is required")

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from hydroservo import units
-from hydroservo.calcs import registry
+from hydroservo import catalogue
 from hydroservo.errors import DesignFileError, HydroservoError, InputError
 
 #: Calcs that the seed cases use but that need a later layer (the simulator).
@@ -172,11 +172,11 @@ def run_case(case: dict, base: Path | None = None) -> CaseResult:
         return run_simulation_case(case, base)
     cid, name = case["id"], case["calc"]
     res = CaseResult(cid, name, "pass", kind=case.get("kind", ""), section=case.get("section", ""), seed=case.get("seed", ""))
-    if name in PENDING_CALCS and name not in registry.all_calcs():
+    if name in PENDING_CALCS and name not in catalogue.all_calcs():
         res.status, res.message = "unavailable", PENDING_CALCS[name]
         return res
     try:
-        spec = registry.get(name)
+        spec = catalogue.get(name)
         kwargs = spec.convert_inputs(case.get("inputs", {}), f"{cid}.inputs")
     except InputError as exc:  # an unknown calc or a malformed input: the cases file is wrong, not the calc
         raise DesignFileError(f"case {cid}", [str(exc)]) from None

@@ -34,7 +34,7 @@ def _prepare(case: str, quick: bool):
         t_end = 2.0 if quick else 10.0
         model.sine(np.zeros(6), [0.0, 0.0, 0.0508, 0.0, 0.0, 0.0], 1.0, fade=1.0)  # 2 in at 1 Hz, faded in
     else:
-        from hydroservo.platform.cue import aircraft_motion, drive_command
+        from hydroservo.cueing.platform_run import aircraft_motion, drive_command
 
         t_end = 2.0 if quick else 20.0
         motion = aircraft_motion("turbulence", duration=t_end, rate=200.0)

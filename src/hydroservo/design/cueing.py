@@ -22,15 +22,12 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
+from pydantic import BeforeValidator, Field, field_validator, model_validator
 
 from hydroservo import units
+from hydroservo.design.base import Section
 from hydroservo.design.quantity import UnitMeta, q, q_list
 from hydroservo.errors import InputError
-
-
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 def _angular_frequency_parser(value: Any) -> float:
@@ -80,7 +77,7 @@ def _three(name: str, v: list[float]) -> list[float]:
     return v
 
 
-class Translational(_Section):
+class Translational(Section):
     """Translational channel, per axis [x, y, z]: scale, limit, high-pass filter."""
 
     scale: NumberList = Field([0.5, 0.5, 0.5], description="gain on the specific-force deviation from 1 g "
@@ -108,7 +105,7 @@ class Translational(_Section):
         return v
 
 
-class Rotational(_Section):
+class Rotational(Section):
     """Rotational channel, per axis [roll, pitch, yaw]: scale, limit, high-pass on the Euler rates."""
 
     scale: NumberList = Field([0.5, 0.5, 0.5], description="gain on the aircraft angular rate (assumed)")
@@ -124,7 +121,7 @@ class Rotational(_Section):
         return _three(info.field_name, v)
 
 
-class Tilt(_Section):
+class Tilt(Section):
     """Tilt coordination: the low-frequency part of the surge / sway specific force rendered by
     tilting the platform so that gravity supplies it."""
 
@@ -138,7 +135,7 @@ class Tilt(_Section):
     max_angle: q("rad") = Field(math.radians(15.0), description="largest tilt angle (assumed)")
 
 
-class StrokeCheck(_Section):
+class StrokeCheck(Section):
     """Inputs of the §6.6 cue-duration check (defaults: the actuator design's [performance])."""
 
     washout_acceleration: q("m/s**2") | None = Field(None, description="constant wash-out acceleration a_w "
@@ -146,7 +143,7 @@ class StrokeCheck(_Section):
     leg_velocity_limit: q("m/s") | None = Field(None, description="actuator velocity limit (seed 000 §6.6: 0.6 m/s)")
 
 
-class Drive(_Section):
+class Drive(Section):
     """Host computer and command filter, seed 000 §6.7 / §7.1."""
 
     frame_rate: q("Hz") = Field(30.0, description="host computer frame (iteration) rate (assumed; 30 or 60 Hz)")
@@ -183,7 +180,7 @@ class Drive(_Section):
         return self
 
 
-class CueingConfig(_Section):
+class CueingConfig(Section):
     """The ``[cueing]`` table: classical wash-out parameters and the host / command-filter side."""
 
     pilot_offset: q_list("m") = Field([0.0, 0.0, 0.0], description="aircraft pilot reference point from the "
@@ -192,7 +189,7 @@ class CueingConfig(_Section):
     motion_reference: Literal["origin", "pilot"] = Field(
         "pilot", description="point whose translation the wash-out drives: 'pilot' (the platform file's pilot "
                              "point; the origin translation is corrected for the rotation) or 'origin'")
-    gravity: q("m/s**2") = Field(9.80665, description="gravity")
+    gravity: q("m/s**2") = Field(units.G_N, description="gravity")
     translational: Translational = Field(default_factory=Translational)
     rotational: Rotational = Field(default_factory=Rotational)
     tilt: Tilt = Field(default_factory=Tilt)

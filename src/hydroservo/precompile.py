@@ -4,7 +4,7 @@ numba compiles each kernel on its first use and caches it beside the sources (``
 :mod:`hydroservo.simulation.cache_guard` keeps that cache consistent).  On a fresh installation
 that is minutes of compilation on a small machine, and parallel processes that start cold --
 the test suite's workers, a Dask study's workers -- each compile the same kernels at once.
-``python -m hydroservo.simulation.precompile DESIGN PLATFORM VALVE`` compiles each kernel once,
+``python -m hydroservo.precompile DESIGN PLATFORM VALVE`` compiles each kernel once,
 in two stages of independent jobs run side by side: first the channel model's entry points
 (compiled when its module is imported, and needed by everything after) beside the direct-drive
 valve of seed 002; then the channel's solver kernels (Rosenbrock and BDF, its Jacobian for
@@ -90,7 +90,7 @@ def precompile(paths: dict[str, str], processes: int = 2) -> dict[str, float | s
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m hydroservo.simulation.precompile", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m hydroservo.precompile", description=__doc__.split("\n")[0])
     ap.add_argument("design", help="an actuator design file (the channel kernels)")
     ap.add_argument("platform", nargs="?", help="a platform file (the platform kernels)")
     ap.add_argument("valve", nargs="?", help="a design file with a direct-drive valve (its kernel)")

@@ -10,13 +10,12 @@ filled in.
 A user's own valve is a TOML file of the same format (docs/valves.md).  A design
 file refers to either with ``[servovalve] preset = "Moog 79-074"`` and/or
 ``datasheet = "my-valve.toml"``; the preset's values fill the fields the design
-file leaves out (:func:`fill_servovalve`, called by the schema's
-``Servovalve`` validator).  Explicit design-file values always win.
+file leaves out (:func:`fill_servovalve`, called by the loader before the
+schema validates the file).  Explicit design-file values always win.
 """
 
 from __future__ import annotations
 
-import difflib
 import functools
 import re
 import tomllib
@@ -26,7 +25,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 from hydroservo import units
-from hydroservo.errors import DesignFileError, InputError
+from hydroservo.errors import DesignFileError, InputError, did_you_mean
 
 #: [servovalve] fields that are about the preset itself, never filled from one
 _SELF_FIELDS = ("preset", "datasheet")
@@ -98,9 +97,7 @@ def _validate_value(key: str, value: Any, preset: ValvePreset) -> Any:
     fields = _servovalve_fields()
     where = f"{preset.origin or 'catalogue'}: valve '{preset.name}': values.{key}"
     if key not in fields:
-        close = difflib.get_close_matches(key, fields, n=1, cutoff=0.6)
-        hint = f"did you mean '{close[0]}'? " if close else ""
-        raise InputError(where, value, f"is not a [servovalve] field; {hint}known fields: {', '.join(fields)}")
+        raise InputError(where, value, f"is not a [servovalve] field{did_you_mean(key, fields)}; known fields: {', '.join(fields)}")
     try:
         f = fields[key]
         ann = Annotated[(f.annotation, *f.metadata)] if f.metadata else f.annotation
@@ -204,9 +201,9 @@ def get_valve(name: str, presets: list[ValvePreset] | tuple[ValvePreset, ...] | 
     hit = by_key.get(_key(name))
     if hit is not None:
         return hit
-    close = difflib.get_close_matches(_key(name), list(by_key), n=1, cutoff=0.5)
-    hint = f"did you mean '{by_key[close[0]].name}'? " if close else ""
-    raise InputError(field_name, name, f"is not a known servovalve; {hint}known valves: {', '.join(p.name for p in pool)}")
+    names = [p.name for p in pool]
+    raise InputError(field_name, name, f"is not a known servovalve{did_you_mean(name, names, key=_key, cutoff=0.5)}; "
+                                       f"known valves: {', '.join(names)}")
 
 
 def resolve(preset: str | None, datasheet: str | Path | None, base_dir: str | Path | None = None) -> ValvePreset:

@@ -93,7 +93,7 @@ class ExternalCase:
     doc: str = ""
 
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def _series500_acceleration_feedforward(ch: Channel, setup) -> None:
@@ -140,8 +140,8 @@ CASES: list = [
 
 #: cases provided by other modules, imported only when they run: name -> "module:function"
 LAZY_CASES: dict[str, str] = {
-    "platform-heave-sine": "hydroservo.platform.bench:heave_sine_case",
-    "platform-turbulence": "hydroservo.platform.bench:turbulence_case",
+    "platform-heave-sine": "hydroservo.bench.platform:heave_sine_case",
+    "platform-turbulence": "hydroservo.bench.platform:turbulence_case",
 }
 
 

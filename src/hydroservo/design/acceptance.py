@@ -8,22 +8,22 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from hydroservo.design.base import Section
 from hydroservo.design.quantity import q, q_list
+from hydroservo.units import G_N
 
 
-class AcceptanceConfig(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
+class AcceptanceConfig(Section):
     # seed 000 §2.1 requirements
     response_time: q("s") = Field(0.05, description="largest response time: measured acceleration to 63 % of an "
                                                     "acceleration-command step (seed 000 §2.1: 'less than .05 seconds')")
     acceleration_bandwidth: q("Hz") = Field(3.0, description="smallest frequency of the -3 dB point and of the 90 deg "
                                                              "phase lag of actual / commanded vertical acceleration (§2.1)")
-    vibration_level: q("m/s**2") = Field(0.25 * 9.80665, description="vibration the platform must produce (§2.1: 0.25 g)")
+    vibration_level: q("m/s**2") = Field(0.25 * G_N, description="vibration the platform must produce (§2.1: 0.25 g)")
     vibration_frequency: q("Hz") = Field(10.0, description="... up to this frequency (§2.1: 10 Hz)")
-    spurious_acceleration: q("m/s**2") = Field(0.02 * 9.80665, description="largest spurious acceleration at the pilot "
+    spurious_acceleration: q("m/s**2") = Field(0.02 * G_N, description="largest spurious acceleration at the pilot "
                                                                             "with one jack driven at 10 % at 0.5 Hz (§2.1: 0.02 g)")
     spurious_drive_fraction: q("") = Field(0.10, description="amplitude of the single-jack drive, fraction of the half stroke (§2.1: 10 %)")
     spurious_drive_frequency: q("Hz") = Field(0.5, description="frequency of the single-jack drive (§2.1: 0.5 Hz)")
@@ -46,7 +46,7 @@ class AcceptanceConfig(BaseModel):
     df_frequencies: q_list("Hz") = Field([0.5, 1.0, 2.0, 5.0, 10.0], description="describing-function frequencies")
     df_amplitudes: q_list("") = Field([0.02, 0.1], description="describing-function amplitudes as fractions of each "
                                                               "axis's acceleration-limited amplitude at the frequency")
-    bandwidth_acceleration: q("m/s**2") = Field(0.1 * 9.80665, description="acceleration amplitude of the heave "
+    bandwidth_acceleration: q("m/s**2") = Field(0.1 * G_N, description="acceleration amplitude of the heave "
                                                                             "frequency-response runs of the requirements test")
     threshold_step: q("m") = Field(0.0001, description="small heave step of the dynamic-threshold test")
     hysteresis_frequency: q("Hz") = Field(0.05, description="frequency of the very slow sine of the hysteresis test")

@@ -1,0 +1,69 @@
+"""Servovalve (seed 000 §5): lap of the metering edges and steady flow versus current."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hydroservo.report import figures as F
+from hydroservo.report.html import table
+from hydroservo.report.sections.base import Context, Section, _legend, _pt, _series, fmt, items_table
+
+
+def valve_section(ctx: Context) -> Section:
+    s = Section("servovalve", "Servovalve (seed 000 §5)")
+    sec = ctx.sec("valve")
+    if sec is not None:
+        s.blocks.append(items_table(ctx, sec))
+    sv = ctx.design.servovalve
+    laps = [("P→A", sv.lap.p_a), ("A→T", sv.lap.a_t), ("P→B", sv.lap.p_b), ("B→T", sv.lap.b_t)]
+    rows = [(edge, fmt(lap, "m", None, ctx.system), "overlap" if lap > 0 else "underlap" if lap < 0 else "zero lap") for edge, lap in laps]
+    s.blocks.append(table(["metering edge", "lap", "kind"], rows, caption="Lap of the metering edges (positive = overlap)",
+                          numeric=(1,)))
+    s.blocks.append(fig_valve_flow(ctx))
+    return s
+
+
+def fig_valve_flow(ctx: Context) -> F.Figure:
+    from hydroservo.calcs.valve import four_way_steady_flow
+
+    d, x, ch = ctx.design, ctx.derived, ctx.channel
+    sv, ps, pr = d.servovalve, d.supply.pressure, d.supply.return_pressure
+    k, m = ch.get("k_land"), ch.get("port_ratio")
+    laps = [ch.get(n) for n in ("lap_pa", "lap_at", "lap_pb", "lap_bt")]
+    frac = d.performance.dynamic_pressure_fraction
+    loads = sorted({-frac / 2 * ps, 0.0, frac / 2 * ps, frac * ps})
+    i = np.linspace(-1.0, 1.0, 241)
+    Q = ctx.disp("m**3/s")
+    fig, ax = F.new()
+    ax = ax[0, 0]
+    ser = []
+    q_design = None
+    for pl in loads:
+        q = np.array([four_way_steady_flow(float(xi), pl, ps, pr, x.area_ratio, k, m * k, *laps)[0] for xi in i])
+        lab = f"load pressure F/A1 = {fmt(pl, 'Pa', None, ctx.system)}" + (" (design: dynamic share of supply)" if pl == frac * ps else "")
+        ax.plot(100 * i, Q(q), lw=2.2 if pl == frac * ps else 1.0, label=lab)
+        ser.append(_series(f"load pressure {pl:.6g} Pa", "current fraction of rated", "", i, cap_port_flow=("m**3/s", q)))
+        if pl == frac * ps:
+            q_design = q[-1]
+    lap_band = max(abs(v) for v in laps)
+    if lap_band > 0:
+        ax.axvspan(-100 * lap_band, 100 * lap_band, color="grey", alpha=0.2, label="lap band")
+    F.mark(ax, 100.0, Q(q_design), label="design point: rated current at the design load")
+    q_perf = ctx.v("performance.valve_flow")
+    if q_perf is not None:
+        F.mark(ax, 100.0, Q(q_perf), label="valve flow of the performance estimate (§6.5)", marker="s", mfc="#ff7f0e")
+    ax.axhline(0, color="black", lw=0.6)
+    ax.axvline(0, color="black", lw=0.6)
+    ax.set_xlabel(f"valve current [% of rated, {sv.rated_current * 1e3:.4g} mA]")
+    ax.set_ylabel(Q.label("flow into the cap port (= A1 v)"))
+    Q.secondary(ax, "y")
+    _legend(ax, fontsize=7)
+    pts = [_pt("design", current_fraction=(1.0, ""), load_pressure=(frac * ps, "Pa"), cap_port_flow=(q_design, "m**3/s"))]
+    if q_perf is not None:
+        pts.append(_pt("performance estimate", current_fraction=(1.0, ""), valve_flow=(q_perf, "m**3/s")))
+    cap = (f"Servovalve {sv.model}: steady flow versus current for several load pressures (seed 000 §5.1-5.5, the four-way "
+           f"valve of hydroservo.calcs.valve on the {x.area_ratio:.3g}:1 cylinder). Port area ratio m = {m:.3g} "
+           f"(rod side / cap side), rated {fmt(sv.rated_flow, 'm**3/s', None, ctx.system)} at "
+           f"{fmt(sv.rated_pressure_drop, 'Pa', None, ctx.system)}; negative current retracts. "
+           + ("Zero-lapped edges." if lap_band == 0 else f"Largest lap {lap_band:.3g} of the spool stroke (shaded)."))
+    return F.finish(fig, "fig-valve-flow", cap, ser, pts)

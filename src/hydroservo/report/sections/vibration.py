@@ -1,0 +1,222 @@
+"""Vibration (seed 000 §2.3, seed 001): oil-column stiffness, natural frequency over the
+stroke, the linearised modes and the actuator as a stepped beam."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hydroservo.errors import HydroservoError
+from hydroservo.report import figures as F
+from hydroservo.report.html import table
+from hydroservo.report.sections.base import Context, Section, _legend, _pt, _series, fmt, h3, items_table, note
+
+
+def vibration_section(ctx: Context) -> Section:
+    from hydroservo.linear import linearize, natural_frequency_curve
+
+    s = Section("vibration", "Vibration: oil stiffness and natural frequency (seed 000 §2.3, seed 001)")
+    for key in ("oil_column", "ulrich"):
+        if ctx.sec(key) is not None:
+            s.blocks.append(items_table(ctx, ctx.sec(key)))
+    if ctx.v("oil_column.min_stiffness") is not None:
+        s.blocks.append(fig_oil_stiffness(ctx))
+    try:
+        curve = natural_frequency_curve(ctx.design, n=41)
+    except HydroservoError as exc:
+        s.warnings.append(f"natural frequency versus stroke not computed: {exc}")
+        curve = None
+    if curve is not None:
+        ctx.results.setdefault("linear", {})["natural_frequency_minimum"] = curve["minimum_frequency"]
+        ctx.results["linear"]["natural_frequency_minimum_position"] = curve["minimum_position"]
+        s.blocks.append(fig_natural_frequency(ctx, curve))
+    rows, modes_json = [], {}
+    stroke = ctx.design.cylinder.stroke
+    cases = [("valve closed (blocked ports), mid-stroke", stroke / 2, "closed", "open"),
+             ("valve open, position loop closed, mid-stroke", stroke / 2, "open", "closed")]
+    if curve is not None:
+        cases.insert(1, ("valve closed, at the lowest natural frequency", curve["minimum_position"], "closed", "open"))
+    for label, pos, valve, loop in cases:
+        try:
+            lm = linearize(ctx.design, pos, valve=valve, loop=loop, channel=ctx.channel)
+        except HydroservoError as exc:
+            s.warnings.append(f"linearisation ({label}) failed: {exc}")
+            continue
+        ms = lm.modes()
+        modes_json[label] = [{"frequency": float(m["frequency"]), "damping": float(m["damping"]),
+                              "oscillatory": bool(m["oscillatory"])} for m in ms]
+        for i, m in enumerate(ms):
+            rows.append((label if i == 0 else "", fmt(pos, "m", None, ctx.system) if i == 0 else "", str(i + 1),
+                         f"{float(m['frequency']):.4g} Hz", f"{float(m['damping']):.3g}",
+                         "oscillatory" if m["oscillatory"] else "real"))
+    ctx.results.setdefault("linear", {})["modes"] = modes_json
+    if ctx.sec("beam") is not None and ctx.v("beam.first_lateral_frequency_curve") is not None:
+        s.blocks.append(h3("Mechanical modes: the actuator as a stepped beam (seed 000 §2.3.2)"))
+        s.blocks.append(items_table(ctx, ctx.sec("beam")))
+        s.blocks.append(fig_lateral_modes(ctx))
+        if ctx.v("column.elastic_critical_load") is not None:
+            try:
+                s.blocks.append(fig_stepped_column(ctx))
+            except HydroservoError as exc:
+                s.warnings.append(f"stepped-column amplification curve not computed: {exc}")
+    if rows:
+        s.blocks.append(h3("Linearised modes"))
+        s.blocks.append(table(["operating point", "position", "mode", "natural frequency", "damping ratio", "kind"], rows,
+                              caption="Modes of the simulator's channel model linearised at rest (hydroservo.linear)",
+                              numeric=(1, 3, 4)))
+        s.blocks.append(note("Coulomb friction and the valve threshold have no linearisation at rest and are left out "
+                             "of the linear model; the simulated traces include them."))
+    return s
+
+
+def fig_lateral_modes(ctx: Context) -> F.Figure:
+    """First lateral (beam) frequency of the actuator over its extension (calcs.beam lateral_modes)."""
+    v, d = ctx.v, ctx.design
+    X = ctx.disp("m")
+    lengths = np.asarray(v("beam.pin_length_curve"), float)
+    f1 = np.asarray(v("beam.first_lateral_frequency_curve"), float)
+    fig, ax = F.new()
+    ax = ax[0, 0]
+    ax.axhspan(14.0, 48.0, color="0.9", label="seed 000 §2.3.2: lateral cylinder modes 14-48 Hz (platform)")
+    ax.plot(X(lengths), f1, label="first lateral mode, pinned tube and rod (FE)")
+    neutral = d.cylinder.pivot_length_neutral
+    if neutral is not None:
+        F.mark(ax, X(neutral), v("beam.first_lateral_frequency_neutral"), label="design: neutral length")
+    f2 = [v("beam.second_lateral_frequency_retracted"), v("beam.second_lateral_frequency_extended")]
+    if None not in f2:
+        ax.plot(X(np.array([lengths[0], lengths[-1]])), f2, "s--", color="#ff7f0e", lw=0.8, ms=5,
+                label="second lateral mode, retracted and extended (FE)")
+    ax.set_xlabel(X.label("pin-to-pin length"))
+    ax.set_ylabel("natural frequency [Hz]")
+    X.secondary(ax, "x")
+    _legend(ax)
+    ser = [_series("first lateral mode", "pin length", "m", lengths, frequency=("Hz", f1))]
+    if None not in f2:
+        ser.append(_series("second lateral mode", "pin length", "m", np.array([lengths[0], lengths[-1]]),
+                           frequency=("Hz", np.asarray(f2, float))))
+    pts = [_pt("neutral", pin_length=(neutral or float("nan"), "m"), frequency=(v("beam.first_lateral_frequency_neutral"), "Hz"))]
+    cap = ("Lateral natural frequencies (Hz) of the actuator as a stepped beam between its pins (tube and rod as "
+           "Euler-Bernoulli beams tied at the piston and rod-end bearings, hydroservo.calcs.beam) versus the pin-to-pin "
+           f"length ({F.unit_label(X.unit)}): the first mode over the extension, "
+           f"{v('beam.lateral_frequency_max'):.3g} Hz retracted to {v('beam.lateral_frequency_min'):.3g} Hz extended, "
+           "and the second mode at the two ends; the seed's band is for the whole platform, which this "
+           "single-actuator model does not include.")
+    return F.finish(fig, "fig-lateral-modes", cap, ser, pts)
+
+
+def fig_stepped_column(ctx: Context) -> F.Figure:
+    """Crookedness amplification of the stepped column (tube + rod between the pins, fully
+    extended) versus the compressive load: the FE response of calcs.beam ``stepped_column`` (seed
+    000 §2.2.2: kinked initial shape, its differential equations solved by finite elements) and
+    the half-sine value 1 / (1 - P / P_cr), with the design's rod load marked."""
+    from hydroservo.analysis.derived import actuator_masses
+    from hydroservo import calcs
+
+    d, v = ctx.design, ctx.v
+    c, m = d.cylinder, d.materials
+    tube_len, _, _ = actuator_masses(d)
+    p_cr = v("column.elastic_critical_load")
+    # the load the column check uses (analysis.design_calc.beam_sections)
+    rod_load = d.load.max_rod_load if d.load.max_rod_load is not None else ctx.derived.cap_area * d.supply.pressure
+    e0 = c.initial_deflection or 0.0
+    spec = calcs.get("stepped_column")
+    loads = p_cr * np.linspace(0.02, 0.9, 30)
+    amp, amp_sine = [], []
+    for P in loads:
+        out = spec.run_si(pin_length=c.pivot_length_max, tube_length=tube_len, rod_length=c.rod_length,
+                          tube_outside_diameter=c.outside_diameter, bore=c.bore, rod_outside_diameter=c.rod_diameter,
+                          rod_inside_diameter=c.rod_inside_diameter, tube_modulus=m.body.modulus,
+                          rod_modulus=m.rod.modulus, rod_yield_strength=m.rod.yield_strength, load=float(P),
+                          initial_deflection=e0)
+        amp.append(out["column.amplification"])
+        amp_sine.append(out["column.amplification_sine"])
+    amp, amp_sine = np.array(amp), np.array(amp_sine)
+    Fd = ctx.disp("N")
+    fig, ax = F.new()
+    ax = ax[0, 0]
+    ax.plot(Fd(loads), amp, "k-", label="FE, kinked initial shape (calcs.beam stepped_column)")
+    ax.plot(Fd(loads), amp_sine, ":", color="#1f77b4", label="half-sine imperfection 1 / (1 - P/P_cr)")
+    ax.axvline(Fd(p_cr), color="grey", ls="--", lw=0.8, label="elastic critical load P_cr (FE)")
+    crit = v("column.critical_load")
+    n_req = d.requirements.min_safety_factor
+    if crit is not None and n_req:
+        ax.axvline(Fd(crit / n_req), color="#d62728", ls=":", lw=0.9,
+                   label=f"critical load / required safety factor {n_req:g}")
+    a_design = v("column.amplification")  # None: the rod load is at or above P_cr, the column buckles
+    if a_design is not None:
+        F.mark(ax, Fd(rod_load), a_design, label="design: maximum rod load")
+    else:
+        ax.axvline(Fd(rod_load), color="#d62728", lw=1.2, label="design: maximum rod load (column buckles)")
+    ax.set_ylim(1.0, min(12.0, float(np.max(amp)) * 1.05))
+    ax.set_xlabel(Fd.label("compressive load between the pins"))
+    ax.set_ylabel("deflection amplification w_max / e0 [-]")
+    Fd.secondary(ax, "x")
+    _legend(ax, fontsize=7)
+    ser = [_series("stepped-column amplification", "load", "N", loads, amplification=("", amp),
+                   amplification_sine=("", amp_sine))]
+    pts = [_pt("design", load=(rod_load, "N"), amplification=(a_design, ""))] if a_design is not None else []
+    cap = (f"Stepped-column buckling with initial crookedness (seed 000 §2.2.2), fully extended "
+           f"({fmt(c.pivot_length_max, 'm', None, ctx.system)} between the pins, initial offset e0 = "
+           f"{fmt(e0, 'm', None, ctx.system)}): largest lateral deflection over e0 versus the compressive load "
+           f"({F.unit_label(Fd.unit)}); elastic critical load {fmt(p_cr, 'N', None, ctx.system)}, "
+           + (f"amplification {a_design:.3g} at the design's rod load" if a_design is not None
+              else "the design's rod load is at or above it: the column buckles")
+           + f", safety factor {v('column.safety_factor'):.3g}.")
+    return F.finish(fig, "fig-stepped-column", cap, ser, pts)
+
+
+def fig_oil_stiffness(ctx: Context) -> F.Figure:
+    from hydroservo.calcs.stiffness import oil_column_stiffness
+
+    d, x, v = ctx.design, ctx.derived, ctx.v
+    c = d.cylinder
+    v1, v2 = c.line_volume_cap + c.dead_volume_cap, c.line_volume_rod + c.dead_volume_rod
+    lo = 0.0 if v1 > 0 else 0.02 * c.stroke
+    hi = c.stroke if v2 > 0 else 0.98 * c.stroke
+    xs = np.linspace(lo, hi, 241)
+    k = oil_column_stiffness(xs, x.fluid.effective_bulk_modulus, x.cap_area, x.rod_end_area, c.stroke, v1, v2)
+    X, K = ctx.disp("m"), ctx.disp("N/m")
+    fig, ax = F.new()
+    ax = ax[0, 0]
+    ax.plot(X(xs), K(k), label="both oil columns, blocked ports, with line volumes")
+    F.mark(ax, X(v("oil_column.min_stiffness_position")), K(v("oil_column.min_stiffness")), label="design: least stiffness")
+    ax.plot(X(c.stroke / 2), K(v("oil_column.stiffness_neutral")), "ks", ms=5, label="neutral (mid-stroke)")
+    ax.set_ylim(0, float(K(min(float(np.max(k)), 6 * v("oil_column.min_stiffness")) * 1.05)))
+    ax.set_xlabel(X.label("piston position from full retraction"))
+    ax.set_ylabel(K.label("oil-column stiffness"))
+    X.secondary(ax, "x")
+    K.secondary(ax, "y")
+    _legend(ax)
+    ser = [_series("oil stiffness", "position", "m", xs, stiffness=("N/m", k))]
+    pts = [_pt("least stiffness", position=(v("oil_column.min_stiffness_position"), "m"), stiffness=(v("oil_column.min_stiffness"), "N/m"))]
+    cap = (f"Oil-column stiffness k = β(A1²/V1 + A2²/V2) versus stroke (seed 000 eqs. 2.27-2.29) with the effective bulk "
+           f"modulus {fmt(x.fluid.effective_bulk_modulus, 'Pa', None, ctx.system)} and the line volumes of the design "
+           f"file; least stiffness {fmt(v('oil_column.min_stiffness'), 'N/m', None, ctx.system)} at "
+           f"{fmt(v('oil_column.min_stiffness_position'), 'm', None, ctx.system)}.")
+    return F.finish(fig, "fig-oil-stiffness", cap, ser, pts)
+
+
+def fig_natural_frequency(ctx: Context, c: dict) -> F.Figure:
+    X = ctx.disp("m")
+    fig, ax = F.new()
+    ax = ax[0, 0]
+    xs = np.asarray(c["position"])
+    ax.plot(X(xs), c["linearized"], label="linearised simulator (lowest oscillatory mode)")
+    ax.plot(X(xs), c["blocked_port"], "--", label="blocked-port formula (seed 000 §2.3)")
+    ax.plot(X(xs), c["ulrich"], ":", label="Ulrich effective (seed 001)")
+    req = ctx.design.requirements.min_natural_frequency
+    if req:
+        ax.axhline(req, color="#d62728", ls="-.", lw=1, label=f"required minimum {req:g} Hz")
+    F.mark(ax, X(c["minimum_position"]), c["minimum_frequency"], label="design: lowest natural frequency")
+    top = min(float(np.nanmax(c["linearized"])), 5 * c["minimum_frequency"]) * 1.1
+    ax.set_ylim(0, max(top, (req or 0) * 1.2))
+    ax.set_xlabel(X.label("piston position from full retraction"))
+    ax.set_ylabel("natural frequency [Hz]")
+    X.secondary(ax, "x")
+    _legend(ax)
+    ser = [_series("natural frequency", "position", "m", xs, linearized=("Hz", c["linearized"]),
+                   blocked_port=("Hz", c["blocked_port"]), ulrich=("Hz", c["ulrich"]), damping=("", c["damping"]))]
+    pts = [_pt("minimum", position=(c["minimum_position"], "m"), frequency=(c["minimum_frequency"], "Hz"))]
+    cap = (f"Natural frequency versus stroke with the valve closed: the simulator linearised at each position, the "
+           f"blocked-port formula and Ulrich's effective natural frequency. Lowest {c['minimum_frequency']:.4g} Hz at "
+           f"{fmt(c['minimum_position'], 'm', None, ctx.system)}" + (f"; requirement {req:g} Hz." if req else "."))
+    return F.finish(fig, "fig-natural-frequency", cap, ser, pts)

@@ -158,3 +158,11 @@ def test_slots_are_consecutive_and_refuse_a_name_twice():
     assert (s.add("a"), s.add("b", 3), s.add("c")) == (0, 1, 4) and s.size == 5 and s.names == ("a", "b", "c")
     with pytest.raises(ValueError, match="twice"):
         s.add("a")
+
+
+def test_modules_are_short_enough_to_read_in_one_sitting():
+    # about 700 lines; a compiled kernel family may be longer where a "Module length:" comment says why
+    long = [f"{p.relative_to(SRC)} ({n} lines)" for p in PKG.rglob("*.py")
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > 750
+            and "# Module length:" not in p.read_text(encoding="utf-8")]
+    assert long == []

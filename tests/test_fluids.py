@@ -185,3 +185,24 @@ def test_structural_effective_bulk_modulus():
     assert structural_effective_bulk_modulus(b, 5e7) == b  # c_m -> inf
     assert structural_effective_bulk_modulus(b, 5e7, 5e7) == pytest.approx(b / 2)
     assert structural_effective_bulk_modulus(b, 5e7, 1e15) == pytest.approx(b, rel=1e-7)
+
+
+@pytest.mark.parametrize("n", [1.0, 1.4])
+@pytest.mark.parametrize("p", [2e5, 1e6, 7e6, 2e7])
+def test_mixture_bulk_modulus_slope_is_the_laws_derivative(p, n):
+    """The closed-form d(beta_e)/dp (the simulator's Jacobian uses it) against a central
+    difference of the law itself, 1 % air at 1 atm in a 1.5 GPa oil."""
+    from hydroservo.fluids.bulk_modulus import mixture_bulk_modulus_scalar as law
+    from hydroservo.fluids.bulk_modulus import mixture_bulk_modulus_slope_scalar as slope
+
+    h = 1e-4 * p
+    fd = (law(p + h, 1.5e9, 0.01, polytropic_exponent=n) - law(p - h, 1.5e9, 0.01, polytropic_exponent=n)) / (2 * h)
+    assert slope(p, 1.5e9, 0.01, polytropic_exponent=n) == pytest.approx(fd, rel=1e-6)
+
+
+def test_mixture_bulk_modulus_slope_limits():
+    from hydroservo.fluids.bulk_modulus import mixture_bulk_modulus_slope_scalar as slope
+
+    assert slope(5e6, 1.5e9, 0.0) == 0.0  # air-free oil: constant tangent modulus
+    assert slope(0.5, 1.5e9, 0.01) == 0.0  # held at 1 Pa absolute
+    assert abs(slope(3e8, 1.5e9, 0.01)) < 1e-3  # the air fully compressed: beta_e -> beta_l

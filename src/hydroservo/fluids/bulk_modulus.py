@@ -107,6 +107,38 @@ def mixture_bulk_modulus_scalar(
     return (liq + gas) / (liq / bl + gas / (n * pp))
 
 
+def mixture_bulk_modulus_slope_scalar(
+    pressure: float,
+    oil_bulk_modulus: float,
+    air_fraction_ref: float,
+    pressure_ref: float = P_ATM,
+    polytropic_exponent: float = 1.0,
+) -> float:
+    """d(beta_e)/dp of :func:`mixture_bulk_modulus_scalar`, in closed form (the Jacobian's
+    chamber terms need it).
+
+    With beta_e = N / D, N = liq + gas and D = liq/beta_l + gas/(n p) as there, and
+    d(liq)/dp = -liq/beta_l, d(gas)/dp = -gas/(n p):
+
+        dN/dp = -D,    dD/dp = -liq/beta_l^2 - gas (n + 1) / (n^2 p^2),
+        d(beta_e)/dp = -1 - N (dD/dp) / D^2.
+
+    Zero without air (x0 = 0: beta_l is constant) and where the pressure is held at 1 Pa
+    absolute.  At high pressure (gas -> 0) it tends to -1 + 1 = 0, with the oil's own
+    tangent modulus constant.  Absolute Pa; plain floats and ``math``, compiled by the
+    simulator beside the law itself.
+    """
+    n, x0, p0, bl = polytropic_exponent, air_fraction_ref, pressure_ref, oil_bulk_modulus
+    if x0 <= 0.0 or pressure <= 1.0:
+        return 0.0
+    pp = pressure
+    liq = (1.0 - x0) * math.exp((p0 - pp) / bl)
+    gas = x0 * (p0 / pp) ** (1.0 / n)
+    num = liq + gas
+    den = liq / bl + gas / (n * pp)
+    d_den = -liq / (bl * bl) - gas * (n + 1.0) / (n * n * pp * pp)
+    return -1.0 - num * d_den / (den * den)
+
 _mixture_bulk_modulus_v = np.vectorize(mixture_bulk_modulus_scalar, otypes=[float])
 
 

@@ -13,8 +13,9 @@ import math
 
 import numpy as np
 
-from hydroservo.calcs.stiffness import oil_column_stiffness
+from hydroservo.calcs.stiffness import circle_area, oil_column_stiffness, pipe_oil_effective_mass
 from hydroservo.design.schema import Design
+from hydroservo.fluids.bulk_modulus import structural_effective_bulk_modulus
 from hydroservo.linear.linearize import linearize
 from hydroservo.simulation.channel import Channel
 
@@ -38,13 +39,14 @@ def natural_frequency_curve(design: Design, n: int = 27, margin: float = 0.02) -
     lc = c.constructive_length
     k_u = oil_column_stiffness(xs, beta, d.cap_area, d.rod_end_area, stroke, v1_0 + d.cap_area * lc,
                                v2_0 + d.rod_end_area * lc)
-    if c.structural_stiffness:
-        k_u = k_u * c.structural_stiffness / (k_u + c.structural_stiffness)
+    if c.structural_stiffness:  # eq. 21: beta_e = beta / (1 + c_h / c_m) at each position
+        k_u = k_u * structural_effective_bulk_modulus(beta, k_u, c.structural_stiffness) / beta
     m_u = mass
-    if c.line_length and c.line_diameter:
-        a_p = math.pi / 4 * c.line_diameter**2
+    if c.line_length and c.line_diameter:  # eq. 24 for each line, with its own ram area
+        a_p = circle_area(c.line_diameter)
         rho = d.fluid.density
-        m_u = mass + rho * c.line_length * (d.cap_area**2 + d.rod_end_area**2) / a_p
+        m_u = (mass + pipe_oil_effective_mass(rho, c.line_length, d.cap_area, a_p)
+               + pipe_oil_effective_mass(rho, c.line_length, d.rod_end_area, a_p))
     f_ulrich = np.sqrt(k_u / m_u) / (2 * math.pi)
     f_lin = []
     damp = []

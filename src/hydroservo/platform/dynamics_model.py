@@ -24,6 +24,9 @@ kinematics, and a unit moving mass and no load of its own, so that the channel's
 ``f_i = f_hydraulic - f_friction + f_stop``.
 """
 
+# Module length: the platform's right-hand side, Jacobian, df/dt and switching functions inline
+# each other and the channel model (inline="always"); they are compiled as one kernel family.
+
 from __future__ import annotations
 
 import math

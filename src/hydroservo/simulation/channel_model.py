@@ -29,6 +29,11 @@ All functions are numba ``njit(cache=True)``.  :func:`rhs` has the solver's
 and writes the diagnostics of :data:`layout.AUX_NAMES`.
 """
 
+# Module length: the right-hand side, the analytic Jacobian and the switching functions of one
+# channel stay in one module because numba inlines them into each other (inline="always") and
+# into the platform's kernel; split across modules, every edit of one would recompile the others
+# and their shared private helpers (orifice laws, node pressures) would need a public name each.
+
 from __future__ import annotations
 
 import math
@@ -54,6 +59,7 @@ edge_opening = _jit(_valve.edge_opening)
 orifice = _jit(_valve.regularized_orifice_flow)
 spear_area = _jit(_cushions.piecewise_area_scalar)
 bulk_modulus_at = _jit(_bulk.mixture_bulk_modulus_scalar)
+bulk_modulus_slope_at = _jit(_bulk.mixture_bulk_modulus_slope_scalar)
 
 
 @_jit
@@ -301,6 +307,22 @@ def _supply_compliance(ps, p):
         vg = p[L.P_ACC_GAS_VOLUME] * (pre / pabs) ** (1.0 / ng)
         comp += vg / (ng * pabs)
     return comp
+
+
+@_jit
+def _d_supply_compliance(ps, p):
+    """d(compliance)/d(ps) of :func:`_supply_compliance`: the line oil's -V beta'/beta^2 (the
+    mixture law's own slope) and the gas's -(1 + 1/n) C_gas / p_abs (p V^n = const)."""
+    beta0, xa, patm, npoly = p[L.P_BULK_MODULUS], p[L.P_AIR_FRACTION], p[L.P_P_ATM], p[L.P_POLYTROPIC]
+    pabs = ps + patm
+    pre = p[L.P_ACC_PRECHARGE] + patm
+    beta = bulk_modulus_at(pabs, beta0, xa, patm, npoly)
+    d = -p[L.P_SUPPLY_LINE_VOLUME] * bulk_modulus_slope_at(pabs, beta0, xa, patm, npoly) / (beta * beta)
+    if pabs > pre:
+        ng = p[L.P_ACC_POLYTROPIC]
+        vg = p[L.P_ACC_GAS_VOLUME] * (pre / pabs) ** (1.0 / ng)
+        d -= (1.0 + 1.0 / ng) * vg / (ng * pabs * pabs)
+    return d
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -638,12 +660,9 @@ def _d_softplus(x, band):
 
 @_jit
 def _d_bulk(pg, beta0, xa, patm, npoly):
-    """d(beta)/dp of the air-oil mixture at gauge pressure pg (0 without air)."""
-    if xa <= 0.0:
-        return 0.0
-    h = 1e-6 * (abs(pg) + patm)
-    return (bulk_modulus_at(pg + h + patm, beta0, xa, patm, npoly)
-            - bulk_modulus_at(pg - h + patm, beta0, xa, patm, npoly)) / (2.0 * h)
+    """d(beta)/dp of the air-oil mixture at gauge pressure pg (0 without air): the law's own
+    slope (fluids.bulk_modulus.mixture_bulk_modulus_slope_scalar)."""
+    return bulk_modulus_slope_at(pg + patm, beta0, xa, patm, npoly)
 
 
 @_jit
@@ -933,8 +952,7 @@ def _jacobian_at_pressures(t, y, p, J):
         q_pump = 0.0 if failed else p[L.P_PUMP_FLOW] * min(max(r_p, 0.0), 1.0)
         dqp = -p[L.P_PUMP_FLOW] / band_p if (0.0 < r_p < 1.0 and not failed) else 0.0
         comp = _supply_compliance(ps, p)
-        h = 1e-6 * (abs(ps) + patm)
-        dcomp = (_supply_compliance(ps + h, p) - _supply_compliance(ps - h, p)) / (2.0 * h)
+        dcomp = _d_supply_compliance(ps, p)
         q_supply = q_pa + q_pb + q_sol
         J[PS, PS] = (dqp - (g_pa + g_pb + g_sol)) / comp - (q_pump - q_supply) * dcomp / (comp * comp)
         J[PS, P1L] = g_pa / comp

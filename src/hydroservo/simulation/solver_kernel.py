@@ -19,6 +19,10 @@ Linear algebra: ``W = I/(h*gamma) - J`` is inverted once per step attempt
 :func:`gj_invert` for why this beats a triangular-solve LU here.
 """
 
+# Module length: the Rosenbrock step, its error control, event location, dense output and the
+# arrow-structured linear algebra are compiled together into one cached kernel; numba's cache
+# ties a kernel to its module, so keeping them here is what lets every model load it compiled.
+
 from __future__ import annotations
 
 import math

@@ -29,3 +29,24 @@ def test_metric_inputs_match_us_inputs():
     si = run("washout_limits", {"washout_acceleration": "0.5 m/s^2", "travel": "0.6 m", "cue_acceleration": "6 m/s^2"})
     assert si["washout.cue_duration"] == si["washout.cue_duration_travel_limited"]
     assert si["washout.max_velocity"] == pytest.approx(math.sqrt(0.6), rel=1e-12)
+
+
+def test_design_analysis_uses_the_design_stroke_for_the_washout_travel():
+    """Without performance.washout_travel the wash-out works in half the design stroke less
+    the longer cushion (seed 000 §6.6); the analysis states the travel it used, and the report's
+    design point reads it from there."""
+    import tomllib
+
+    from conftest import S500_PATH
+    from hydroservo.analysis import analyse
+    from hydroservo.design import parse_design
+
+    raw = tomllib.loads(S500_PATH.read_text())
+    raw["performance"].pop("washout_travel", None)
+    raw["performance"]["design_stroke"] = "40 in"
+    d = parse_design(raw)
+    q = analyse(d).quantities
+    c = d.cylinder
+    assert q["washout.travel"].value == pytest.approx(0.5 * 40 * 0.0254 - max(c.cushion_length_cap, c.cushion_length_rod))
+    assert q["washout.max_velocity"].value == pytest.approx(math.sqrt(2 * d.performance.washout_acceleration
+                                                                      * q["washout.travel"].value))

@@ -764,7 +764,7 @@ def test_gauss_jordan_inverse_every_size():
     the general loop otherwise) equals numpy's inverse at every size, with row exchanges
     forced by a zero leading pivot, on contiguous arrays and on the corner view the platform's
     Schur complement uses; an exactly singular matrix is reported, not inverted."""
-    from hydroservo.simulation.solver_kernel import gj_invert
+    from hydroservo.simulation.solver_linalg import gj_invert
 
     rng = np.random.default_rng(3)
     for n in range(1, 18):

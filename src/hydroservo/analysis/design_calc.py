@@ -439,10 +439,14 @@ def performance_sections(d: Design, x: Derived) -> list[SectionResult]:
         viscous_friction=d.load.viscous_friction))
     out = [perf, lin]
     if pf.washout_acceleration is not None and pf.cue_acceleration is not None:
-        out.append(_section("washout", "Cue generation and wash-out limits (seed 000 §6.6)", "washout_limits", dict(
-            washout_acceleration=pf.washout_acceleration,
-            travel=pf.washout_travel or stroke / 2 - max(c.cushion_length_cap, c.cushion_length_rod),
-            cue_acceleration=pf.cue_acceleration, velocity_limit=pf.velocity_limit)))
+        travel = pf.washout_travel or stroke / 2 - max(c.cushion_length_cap, c.cushion_length_rod)
+        wo = _section("washout", "Cue generation and wash-out limits (seed 000 §6.6)", "washout_limits", dict(
+            washout_acceleration=pf.washout_acceleration, travel=travel,
+            cue_acceleration=pf.cue_acceleration, velocity_limit=pf.velocity_limit))
+        wo.items.insert(0, Item("washout.travel", "travel from neutral to the end the wash-out works in (performance."
+                                                  "washout_travel, or half the design stroke less the longer cushion)",
+                                travel, "m", None))
+        out.append(wo)
     return out
 
 

@@ -39,6 +39,21 @@ import numba as nb
 import numpy as np
 
 from ..errors import CalculationError, InputError
+from .solver_status import (
+    MAX_STEPS,
+    NON_FINITE,
+    OK,
+    ST_EVENT_EVALS,
+    ST_JAC,
+    ST_LU,
+    ST_REJECTED,
+    ST_RESTARTS,
+    ST_RHS,
+    ST_STEPS,
+    STATUS_TEXT,
+    STEP_UNDERFLOW,
+    STOPPED,
+)
 from .solver_tableaus import TABLEAUS
 from .solver_types import (
     CONTINUE,
@@ -56,20 +71,6 @@ from .solver_types import (
     no_jac,
     stop_at_event,
 )
-
-OK = 0
-MAX_STEPS = 1
-STEP_UNDERFLOW = 2
-NON_FINITE = 3
-STOPPED = 4
-
-STATUS_TEXT = {
-    OK: "reached the end time",
-    MAX_STEPS: "maximum number of steps exceeded",
-    STEP_UNDERFLOW: "step size underflow (the solution changes faster than the step size can resolve)",
-    NON_FINITE: "non-finite value in the state, right-hand side or Jacobian",
-    STOPPED: "stopped by the event handler",
-}
 
 __all__ = [
     "OK",
@@ -590,13 +591,13 @@ def solve(
         y_final=yf,
         fail_component=int(fail_comp),
         h_last=float(h_last),
-        n_steps=int(stats[0]),
-        n_rejected=int(stats[1]),
-        n_rhs=int(stats[2]),
-        n_jac=int(stats[3]),
-        n_lu=int(stats[4]),
-        n_event_evals=int(stats[6]),
-        n_restarts=int(stats[7]),
+        n_steps=int(stats[ST_STEPS]),
+        n_rejected=int(stats[ST_REJECTED]),
+        n_rhs=int(stats[ST_RHS]),
+        n_jac=int(stats[ST_JAC]),
+        n_lu=int(stats[ST_LU]),
+        n_event_evals=int(stats[ST_EVENT_EVALS]),
+        n_restarts=int(stats[ST_RESTARTS]),
         n_jac_groups=int(color_ptr.size - 1) if jac is None else 0,
         event_t=ev_t,
         event_index=ev_idx,

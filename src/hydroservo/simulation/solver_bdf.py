@@ -14,11 +14,13 @@ again only when ``c`` changes -- so most steps cost one to three right-hand side
 Jacobian, against a Rosenbrock step's seven right-hand sides, Jacobian and factorisation.
 
 It has the Rosenbrock kernel's contract (:func:`hydroservo.simulation.solver_kernel.integrate`:
-same arguments -- the tableau arguments are ignored -- and results, events located on the
-continuous output, tstops, handlers, status codes) and shares its helpers: the Jacobian
-(analytic, or finite differences by column groups), the initial step, the factorisation
-``(I/c - J)^-1`` (dense Gauss-Jordan or the bordered block-diagonal Schur complement) and
-the event location.  Not L-stable above order 2: lightly damped modes far outside the
+the same signature, :data:`.solver_types.KERNEL_SIGNATURE` -- the tableau arguments are
+ignored -- and results, events located on the continuous output, tstops, handlers, status
+codes of :mod:`.solver_status`) and shares its helpers: the Jacobian (analytic, or finite
+differences by column groups; :mod:`.solver_jacobian`), the initial step and restarts
+(:mod:`.solver_control`), the factorisation ``(I/c - J)^-1`` (dense Gauss-Jordan or the
+bordered block-diagonal Schur complement; :mod:`.solver_linalg`), the result buffers and
+dense output (:mod:`.solver_output`) and the event location (:mod:`.solver_events`).  Not L-stable above order 2: lightly damped modes far outside the
 step's resolution are damped by the order selection, not by the formula.
 """
 
@@ -29,7 +31,12 @@ import math
 import numba as nb
 import numpy as np
 
-from .solver_kernel import (
+from .solver_control import EPS, first_nonfinite, restart_segment, start_run, worst
+from .solver_events import first_event
+from .solver_jacobian import jacobian, typical
+from .solver_linalg import FASTMATH, factor_any, linear_algebra_buffers, matvec_row, solve_arrow
+from .solver_output import dense_bdf, result_arrays
+from .solver_status import (
     MAX_STEPS,
     NON_FINITE,
     OK,
@@ -42,23 +49,8 @@ from .solver_kernel import (
     ST_STEPS,
     STEP_UNDERFLOW,
     STOPPED,
-    _EPS,
-    _SIGNATURE,
-    _factor_any,
-    _first_event,
-    _first_nonfinite,
-    _functions,
-    _jacobian,
-    _linear_algebra_buffers,
-    _matvec_row,
-    _restart,
-    _result_arrays,
-    _solve_arrow,
-    _start,
-    _typical,
-    _worst,
-    dense_bdf,
 )
+from .solver_types import KERNEL_SIGNATURE, model_functions
 
 MAX_ORDER = 5
 NEWTON_MAXITER = 4
@@ -75,10 +67,7 @@ _GAMMA = np.concatenate((np.zeros(1), np.cumsum(1.0 / np.arange(1, MAX_ORDER + 1
 _ALPHA = (1.0 - _KAPPA) * _GAMMA
 _ERROR_CONST = _KAPPA * _GAMMA + 1.0 / np.arange(1, MAX_ORDER + 2)
 
-_FM = {"contract", "nsz", "arcp"}
-
-
-@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=FASTMATH)
 def _norm(v, scale):
     s = 0.0
     for k in range(v.size):
@@ -99,7 +88,7 @@ def _compute_R(order, factor, R):
             R[i, j] *= R[i - 1, j]
 
 
-@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=_FM)
+@nb.njit(cache=True, _nrt=False, error_model="numpy", fastmath=FASTMATH)
 def _change_D(D, order, factor, R, Ru, RU, tmp):
     """D[:order + 1] <- (R U)^T D[:order + 1]: the differences for the step h * factor.
     ``Ru[order]`` holds U = R(order, 1), which depends on the order only (precomputed)."""
@@ -129,33 +118,38 @@ def _change_D(D, order, factor, R, Ru, RU, tmp):
 def _lin_solve(W, b, U, c, nb_, bs, zbuf):
     """U[0] <- (I - c J)^-1 b with W = (I/c - J)^-1."""
     if nb_ > 0:
-        _solve_arrow(W, b, U, 0, nb_, bs, zbuf)
+        solve_arrow(W, b, U, 0, nb_, bs, zbuf)
     else:
-        _matvec_row(W, b, U, 0, b.size)
+        matvec_row(W, b, U, 0, b.size)
     inv = 1.0 / c
     for k in range(b.size):
         U[0, k] *= inv
 
 
-@nb.njit(_SIGNATURE, cache=True, error_model="numpy")
+@nb.njit(KERNEL_SIGNATURE, cache=True, error_model="numpy")
 def integrate_bdf(
     rhs_at, jac_at, use_jac, color_ptr, color_cols, pattern, dfdt_at, time_mode, events_at, n_events, directions,
     handler_at,
     t0, t1, y0, p, t_eval, rtol, atol, h_max, h_init, max_steps, tstops, max_events,
     A, C, c_, d_, m_, e_, H, gamma_, order_, error_order, controller, arrow_nb, arrow_bs,
 ):
-    """Integrate y' = rhs(t, y, p) from t0 to t1 by the NDF; the contract of solver_kernel.integrate."""
-    rhs, jac, dfdt, events, handler = _functions(rhs_at, jac_at, dfdt_at, events_at, handler_at)
+    """Integrate y' = rhs(t, y, p) from t0 to t1 by the NDF; the contract of solver_kernel.integrate.
+
+    The Rosenbrock tableau and controller arguments (``A, C, c_, d_, m_, e_, H, gamma_, order_,
+    error_order, controller``) are only there so that both kernels share one signature
+    (:data:`.solver_types.KERNEL_SIGNATURE`) and :func:`.solver.solve` calls them alike; they
+    are ignored (the NDF has its own constants above)."""
+    rhs, jac, dfdt, events, handler = model_functions(rhs_at, jac_at, dfdt_at, events_at, handler_at)
     n = y0.size
     n_out = t_eval.size
     n_stops = tstops.size
-    out, stats, ev_t, ev_idx, ev_dir = _result_arrays(n_out, n, max_events)
+    out, stats, ev_t, ev_idx, ev_dir = result_arrays(n_out, n, max_events)
     n_ev = 0
 
     y = y0.copy()
     t = t0
     f = np.empty(n)
-    J, W, piv, row, tP, tQ, zbuf = _linear_algebra_buffers(n, arrow_nb, arrow_bs)
+    J, W, piv, row, tP, tQ, zbuf = linear_algebra_buffers(n, arrow_nb, arrow_bs)
     ft = np.zeros(n)
     U = np.empty((1, n))
     D = np.zeros((MAX_ORDER + 3, n))
@@ -176,22 +170,22 @@ def integrate_bdf(
     ytmp = np.empty(n)
     ftmp = np.empty(n)
     dlt = np.empty(n)
-    yrow = np.empty((1, n))  # one-row buffer for the event search (see solver_kernel._dense)
+    yrow = np.empty((1, n))  # one-row buffer for the event search (see solver_output.dense)
     yint = yrow[0]
     ne = max(n_events, 1)
     g0 = np.zeros(ne)
     g1 = np.zeros(ne)
     gbuf = np.zeros(ne)
     typ = np.empty(n)
-    _typical(rtol, atol, typ)
+    typical(rtol, atol, typ)
     rt_min = 1.0
     for k in range(n):
         if rtol[k] > 0.0:
             rt_min = min(rt_min, rtol[k])
-    newton_tol = max(10.0 * _EPS / rt_min, min(0.03, math.sqrt(rt_min)))
+    newton_tol = max(10.0 * EPS / rt_min, min(0.03, math.sqrt(rt_min)))
     dt_scale = abs(t1 - t0)
 
-    ie, ks = _start(t_eval, tstops, t0, y, out)
+    ie, ks = start_run(t_eval, tstops, t0, y, out)
 
     status = OK
     fail_comp = -1
@@ -214,8 +208,8 @@ def integrate_bdf(
         t_cap = np.nextafter(t_seg_end, -np.inf) if is_stop else np.inf
 
         if restart:
-            h, bad = _restart(rhs, events, n_events, t, y, p, f, g0, stats, first_segment, h_init, h_max, rtol,
-                              atol, 1, t_seg_end - t, ytmp, ftmp)
+            h, bad = restart_segment(rhs, events, n_events, t, y, p, f, g0, stats, first_segment, h_init,
+                                     h_max, rtol, atol, 1, t_seg_end - t, ytmp, ftmp)
             if bad >= 0:
                 status = NON_FINITE
                 fail_comp = bad
@@ -229,8 +223,8 @@ def integrate_bdf(
                     D[i, k] = 0.0
             order = 1
             n_equal = 0
-            stats[ST_RHS] += _jacobian(rhs, jac, use_jac, dfdt, 1, t, y, p, f, J, ft, typ, t, t_cap, dt_scale,
-                                       ytmp, ftmp, dlt, color_ptr, color_cols, pattern)
+            stats[ST_RHS] += jacobian(rhs, jac, use_jac, dfdt, 1, t, y, p, f, J, ft, typ, t, t_cap, dt_scale,
+                                      ytmp, ftmp, dlt, color_ptr, color_cols, pattern)
             stats[ST_JAC] += 1
             jac_current = True
             lu_ok = False
@@ -251,7 +245,7 @@ def integrate_bdf(
             h = dist
             n_equal = 0
             land = True
-        if land and not (dist > 10.0 * _EPS * abs(t_seg_end)):
+        if land and not (dist > 10.0 * EPS * abs(t_seg_end)):
             t = t_seg_end  # within rounding of the stop: step onto it
             while ie < n_out and t_eval[ie] <= t:
                 for k in range(n):
@@ -265,15 +259,15 @@ def integrate_bdf(
                 restart = True
                 continue
             break
-        if not (h > 10.0 * _EPS * abs(t)) or h < 1e-300:
+        if not (h > 10.0 * EPS * abs(t)) or h < 1e-300:
             status = NON_FINITE if nonfinite_prev else STEP_UNDERFLOW
             if not nonfinite_prev and n_attempts > 0:
-                fail_comp = _worst(errvec)
+                fail_comp = worst(errvec)
             break
         n_attempts += 1
         if n_attempts > max_steps:
             status = MAX_STEPS
-            fail_comp = _worst(errvec) if n_attempts > 1 else -1
+            fail_comp = worst(errvec) if n_attempts > 1 else -1
             break
 
         t_new = t_seg_end if land else t + h
@@ -297,7 +291,7 @@ def integrate_bdf(
         while True:
             if not lu_ok or c_lu != cc:
                 stats[ST_LU] += 1
-                if not _factor_any(J, cc, 1.0, W, piv, row, arrow_nb, arrow_bs, tP, tQ):
+                if not factor_any(J, cc, 1.0, W, piv, row, arrow_nb, arrow_bs, tP, tQ):
                     break  # singular iteration matrix: treated as a failed iteration
                 lu_ok = True
                 c_lu = cc
@@ -309,7 +303,7 @@ def integrate_bdf(
                 n_iter = it + 1
                 rhs(t_f, ynew, p, f)
                 stats[ST_RHS] += 1
-                if _first_nonfinite(f) >= 0:
+                if first_nonfinite(f) >= 0:
                     nonfinite_prev = True
                     break
                 for k in range(n):
@@ -337,11 +331,11 @@ def integrate_bdf(
             # a stale Jacobian: evaluate it at the prediction and iterate again
             rhs(t_f, ypred, p, fpred)
             stats[ST_RHS] += 1
-            if _first_nonfinite(fpred) >= 0:
+            if first_nonfinite(fpred) >= 0:
                 nonfinite_prev = True
                 break
-            stats[ST_RHS] += _jacobian(rhs, jac, use_jac, dfdt, 1, t_f, ypred, p, fpred, J, ft, typ, t_seg_start,
-                                       t_cap, dt_scale, ytmp, ftmp, dlt, color_ptr, color_cols, pattern)
+            stats[ST_RHS] += jacobian(rhs, jac, use_jac, dfdt, 1, t_f, ypred, p, fpred, J, ft, typ, t_seg_start,
+                                      t_cap, dt_scale, ytmp, ftmp, dlt, color_ptr, color_cols, pattern)
             stats[ST_JAC] += 1
             jac_current = True
             lu_ok = False
@@ -388,8 +382,8 @@ def integrate_bdf(
         n_equal += 1
         t_old = t
 
-        ev_k, ev_dirn, th_ev = _first_event(events, n_events, directions, t_old, h, t_new, y, ynew, D, p, g0, g1,
-                                            yrow, gbuf, stats, order)
+        ev_k, ev_dirn, th_ev = first_event(events, n_events, directions, t_old, h, t_new, y, ynew, D, p, g0, g1,
+                                           yrow, gbuf, stats, order)
         t_end_step = t_new
         if ev_k >= 0 and th_ev < 1.0:
             t_end_step = t_old + th_ev * h

@@ -1,4 +1,4 @@
-"""Numba signatures of the model functions the compiled solver calls.
+"""Numba signatures of the model functions the compiled solver calls, and of the kernels themselves.
 
 The solver kernel takes the model's functions as *first-class function*
 arguments typed with these signatures (``numba.types.FunctionType``).  That
@@ -268,3 +268,74 @@ def stop_at_event(t, y, p, index, direction):
 def continue_at_event(t, y, p, index, direction):
     """Handler that only records events: restart there and go on."""
     return CONTINUE
+
+
+# --- the kernels' signature ---------------------------------------------------------------
+#
+# Both kernels, solver_kernel.integrate (Rosenbrock) and solver_bdf.integrate_bdf (BDF), are
+# compiled for this one signature, so that solve() calls either the same way.  The BDF takes
+# the tableau arguments (A ... error_order, controller) too and ignores them.
+
+KERNEL_RETURN = types.Tuple(
+    (
+        types.float64[:, ::1],  # out
+        types.int64,  # n_valid
+        types.float64,  # t_final (last accepted t)
+        types.float64[::1],  # y_final (last accepted y)
+        types.int64,  # status
+        types.int64,  # fail_component
+        types.float64,  # h_last
+        types.int64[::1],  # stats
+        types.float64[::1],  # event times
+        types.int64[::1],  # event indices
+        types.int64[::1],  # event directions
+        types.int64,  # number of events (may exceed the log size)
+    )
+)
+
+KERNEL_SIGNATURE = KERNEL_RETURN(
+    ADDRESS_TYPE,  # rhs: [c_address, jit_address] (solver_types.addresses)
+    ADDRESS_TYPE,  # jac: [c_address, jit_address] (solver_types.addresses)
+    types.int64,  # use_jac
+    types.int64[::1],  # color_ptr: column groups for the finite-difference Jacobian
+    types.int64[::1],  # color_cols
+    types.boolean[:, ::1],  # pattern: sparsity of df/dy
+    ADDRESS_TYPE,  # dfdt: [c_address, jit_address] (solver_types.addresses)
+    types.int64,  # time_mode: 0 finite difference, 1 autonomous, 2 dfdt()
+    ADDRESS_TYPE,  # events: [c_address, jit_address] (solver_types.addresses)
+    types.int64,  # n_events
+    types.int64[::1],  # directions
+    ADDRESS_TYPE,  # handler: [c_address, jit_address] (solver_types.addresses)
+    types.float64,  # t0
+    types.float64,  # t1
+    types.float64[::1],  # y0
+    types.float64[::1],  # p (modified in place by handlers)
+    types.float64[::1],  # t_eval
+    types.float64[::1],  # rtol
+    types.float64[::1],  # atol
+    types.float64,  # h_max
+    types.float64,  # h_init (<= 0: automatic)
+    types.int64,  # max_steps
+    types.float64[::1],  # tstops
+    types.int64,  # max_events (log size)
+    types.float64[:, ::1],  # A
+    types.float64[:, ::1],  # C
+    types.float64[::1],  # c
+    types.float64[::1],  # d
+    types.float64[::1],  # m
+    types.float64[::1],  # e
+    types.float64[:, ::1],  # H
+    types.float64,  # gamma
+    types.int64,  # order
+    types.int64,  # error_order
+    types.int64,  # controller: 0 PI (Gustafsson/Soederlind), 1 predictive (Gustafsson 1994, as in RODAS)
+    types.int64,  # arrow_nb: border size of a bordered block-diagonal Jacobian (0: dense)
+    types.int64,  # arrow_bs: its block size
+)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def model_functions(rhs_at, jac_at, dfdt_at, events_at, handler_at):
+    """Both kernels' model functions from their address arrays (solver_types.addresses)."""
+    return (as_rhs(rhs_at[0], rhs_at[1]), as_jac(jac_at[0], jac_at[1]), as_dfdt(dfdt_at[0], dfdt_at[1]),
+            as_events(events_at[0], events_at[1]), as_handler(handler_at[0], handler_at[1]))

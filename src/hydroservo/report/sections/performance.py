@@ -73,9 +73,9 @@ def washout_figures(ctx: Context) -> list[F.Figure]:
     from hydroservo.calcs.washout import cue_duration_velocity_limited, washout_max_velocity
 
     d, v = ctx.design, ctx.v
-    pf, c = d.performance, d.cylinder
+    pf = d.performance
     aw, a_cue = pf.washout_acceleration, pf.cue_acceleration
-    travel = pf.washout_travel or d.cylinder.stroke / 2 - max(c.cushion_length_cap, c.cushion_length_rod)
+    travel = v("washout.travel")  # the travel the analysis used
     v_lim = pf.velocity_limit
     spec = calcs.get("washout_limits")
     aws = _family(float(aw), (0.2, 0.5))

@@ -200,3 +200,16 @@ def test_bandwidth_not_found_is_none_not_the_sweep_end():
     # within the sweep spacing (4000 points over 5 decades: 0.29 % apart, interpolated linearly)
     assert bandwidths(lag)["bandwidth_3db"] == pytest.approx(1.0, rel=3e-3)
     assert bandwidths(lag, f_lo=0.01, f_hi=0.5)["bandwidth_3db"] is None
+
+
+def test_flatness_band_of_a_first_order_lag():
+    """flatness_db: the lowest and highest gain up to 10 Hz of 1 / (1 + j f / f_c), closed form
+    -10 log10(1 + (f / f_c)^2) at the band's ends."""
+    from hydroservo.linear.linearize import flatness_db
+
+    f = np.unique(np.r_[np.logspace(-1, 2, 301), 0.1, 10.0])
+    h = 1.0 / (1.0 + 1j * f / 50.0)
+    lo, hi = flatness_db(f, h)
+    assert lo == pytest.approx(-10 * np.log10(1 + (10.0 / 50.0) ** 2), rel=1e-9)
+    assert hi == pytest.approx(-10 * np.log10(1 + (0.1 / 50.0) ** 2), rel=1e-9)
+    assert flatness_db(f[f > 20], h[f > 20]) is None

@@ -128,7 +128,7 @@ def bode(
     from hydroservo import units as u
     from hydroservo.design import load_design
     from hydroservo.linear import linearize as lin
-    from hydroservo.linear.linearize import bandwidths
+    from hydroservo.linear.linearize import bandwidths, flatness_db
 
     d = load_design(design)
     if velocity_feedforward is not None:
@@ -159,9 +159,7 @@ def bode(
     if input.value == "command" and output.value == "position":
         res |= bandwidths(lm)
     if input.value == "trajectory":
-        mag = 20 * np.log10(np.abs(h))
-        band = f <= 10.0
-        res["flatness_db_to_10hz"] = [float(mag[band].min()), float(mag[band].max())] if band.any() else None
+        res["flatness_db_to_10hz"] = flatness_db(f, h)
     if simulated:
         if input.value != "trajectory":
             from hydroservo.errors import InputError
@@ -201,7 +199,7 @@ def bode(
     if res.get("flatness_db_to_10hz"):
         lo, hi = res["flatness_db_to_10hz"]
         out.print(f"{output.value} over {output.value} command from {f0:.3g} to 10 Hz: {lo:+.2f} to {hi:+.2f} dB "
-                  "(seed 000 Figs. 6.11, 7.4-7.9: flat)")
+                  "(flat in seed 000 Figs. 6.11, 7.4-7.9)")
     if plot is not None:
         out.print(f"figure: {plot}")
 

@@ -98,7 +98,7 @@ def platform_envelope(
     as_json: SIJsonOption = False,
 ):
     """Excursion of each axis alone from neutral (seed 000 Table 1.1 convention) and the combined workspace."""
-    from hydroservo.platform.envelope import envelope
+    from hydroservo.platform.envelope import combined_fraction_text, envelope
     from hydroservo.platform.geometry import load_platform
 
     p = load_platform(platform_file)
@@ -120,8 +120,7 @@ def platform_envelope(
                   d["positive_direction"], f"{_platform_axis_text(a.axis, a.negative)} ({_platform_axis_text(a.axis, s.negative)})",
                   d["negative_direction"], f"{a.positive_limit} / {a.negative_limit}")
     out.print(t)
-    out.print(f"every combination of {100 * env.combined_fraction:.1f} % of the single-axis excursions is reachable "
-              "(seed 000 §1.2: 20 % for the Series 400)")
+    out.print(combined_fraction_text(env.combined_fraction))
     if env.sampled_fraction is not None:
         out.print(f"random poses in the single-axis box: {100 * env.sampled_fraction:.1f} % reachable ({env.samples} samples, seed {env.seed})")
     if plot is not None:
@@ -142,7 +141,8 @@ def platform_modes(
     from hydroservo.platform import kinematics as K
     from hydroservo.platform.dynamics import PlatformModel
     from hydroservo.platform.geometry import load_platform
-    from hydroservo.platform.modes import SEED_MODES, linearised_modes, mode_table, stiffness_modes
+    from hydroservo.platform.modes import (FORCE_FEEDBACK_FINDING, SEED_CONVENTION_NOTE, SEED_MODES, linearised_modes,
+                                           mode_table, seed_mode_lines, stiffness_modes)
 
     p = load_platform(platform_file)
     q = K.parse_pose(parse_sets(pose))
@@ -183,10 +183,9 @@ def platform_modes(
     if unstable:
         err.print("[yellow]warning:[/] unstable with the loops closed (negative damping): "
                   + ", ".join(f"{m.label} {m.frequency:.2f} Hz ({m.damping:.3f})" for m in unstable)
-                  + "; seed 000 §2.3.5: force (pressure) feedback damps all modes", highlight=False)
-    seed = SEED_MODES
-    out.print("seed 000 §2.3.1 (S = 30 in): " + ", ".join(f"{lab} {f:g} Hz" for lab, f in zip(seed["labels"], seed["S=30in"])))
-    out.print("seed 000 §2.3.1 (S = 15 / 45 in): " + ", ".join(f"{lab} {f:g} Hz" for lab, f in zip(seed["labels"], seed["S=15/45in"])))
+                  + "; " + FORCE_FEEDBACK_FINDING, highlight=False)
+    for line in seed_mode_lines():
+        out.print(line)
     if tab is not None:
         t2 = titled_table("modes versus heave (linearised, valves closed / loops closed / eq. 2.26) [Hz]",
                    ("heave", "S", "valves closed", "loops closed", "eq. 2.26"))
@@ -210,10 +209,7 @@ def platform_modes(
             t3.add_row(r["label"], f2(r["seed_30"]), f2(r["ours_30"]), f2(r["seed_15_45"]), f2(r["ours_seed_convention"]),
                        f2(r["ours_15"]), f2(r["ours_45"]), f2(r["sap_iv"]))
         out.print(t3)
-        out.print("seed's way: its S = 15 / 45 in row keeps the S = 30 in geometry and raises the eq. 2.17 factor from "
-                  "0.43 to 0.68 (every mode x 1.2575). The six platform modes are oil-column (hydraulic) modes of the "
-                  "rigid payload; SAP IV's 14-48 Hz lateral cylinder modes and the measured 50 Hz are structural "
-                  "(beam modes of the jacks: `hydroservo calc`, beam.*; docs/platform.md).")
+        out.print(SEED_CONVENTION_NOTE)
     if plot is not None:
         out.print(f"figure: {plot}")
 
@@ -267,8 +263,7 @@ def platform_loads(
 
     from hydroservo import units as u
     from hydroservo.platform import kinematics as K
-    from hydroservo.platform.dynamics import PlatformModel, leg_loads
-    from hydroservo.platform.dynamics_layout import PP_MASS
+    from hydroservo.platform.dynamics import SEED_LEG_LOADS_TEXT, PlatformModel, leg_load_case
     from hydroservo.platform.geometry import load_platform
     from hydroservo.platform.scenarios import axis_index
 
@@ -284,17 +279,12 @@ def platform_loads(
 
     qd = vec(rate, "m/s", "rad/s", "rate")
     qdd = vec(accel, "m/s**2", "rad/s**2", "accel")
-    model = PlatformModel.from_platform(p)
-    f = leg_loads(model, q, qd, qdd)
-    res = {"pose": q.tolist(), "pose_rate": qd.tolist(), "pose_acceleration": qdd.tolist(), "leg_forces": f.tolist(),
-           "leg_lengths": K.inverse(p, q).tolist(), "max_leg_force": float(np.max(f)), "min_leg_force": float(np.min(f)),
-           "moving_mass": float(model.p[PP_MASS])}
+    res = leg_load_case(PlatformModel.from_platform(p), q, qd, qdd)
     if as_json:
         print_json(res)
         return
     t = titled_table(f"{escape(p.title)}: leg loads (+ = compression of the jack)", ("leg", "length", "load"))
     for i in range(6):
-        t.add_row(str(i + 1), u.format_quantity(res["leg_lengths"][i], "m"), u.format_quantity(float(f[i]), "N"))
+        t.add_row(str(i + 1), u.format_quantity(res["leg_lengths"][i], "m"), u.format_quantity(res["leg_forces"][i], "N"))
     out.print(t)
-    out.print(f"largest load {u.format_quantity(res['max_leg_force'], 'N')} (seed 000 §2.2: 6,400 lbf, all jacks extended, "
-              "1.25 g pitch-up; §2.3.4: 3,720 lbf per jack at neutral)")
+    out.print(f"largest load {u.format_quantity(res['max_leg_force'], 'N')} ({SEED_LEG_LOADS_TEXT})")

@@ -229,6 +229,21 @@ def stability(model: LinearModel) -> dict:
             "max_real_part": float(np.max(poles.real)) if poles.size else None}
 
 
+#: seed 000 Figs. 6.11 and 7.4-7.9: the drive's acceleration response is flat to about 10 Hz, where
+#: the fifth-order elliptic command filter takes over
+FLAT_TO = 10.0
+
+
+def flatness_db(frequency, response, f_max: float = FLAT_TO) -> list[float] | None:
+    """Lowest and highest gain (dB) of a frequency response up to ``f_max`` (Hz): the band a
+    response that should be flat (the acceleration over acceleration command of the full drive,
+    seed 000 Figs. 6.11, 7.4-7.9) stays within; None if no frequency lies below ``f_max``."""
+    f = np.asarray(frequency, float)
+    mag = 20 * np.log10(np.abs(np.asarray(response)))
+    band = f <= f_max
+    return [float(mag[band].min()), float(mag[band].max())] if band.any() else None
+
+
 def bandwidths(model: LinearModel, input: str = "command", output: str = "position",
                f_lo: float = 0.01, f_hi: float = 1000.0, n: int = 4000) -> dict:
     """-3 dB and -90 degree frequencies (Hz) of a response, from a log-spaced sweep, relative to

@@ -606,3 +606,22 @@ def leg_loads(model: PlatformModel, q, qd=None, qdd=None) -> np.ndarray:
         return np.linalg.solve(C.reshape(6, 6), qdd - free)
     except np.linalg.LinAlgError:
         raise InputError("pose", q.tolist(), "is a singular configuration: the legs cannot carry every load there") from None
+
+
+#: seed 000's actuator loads: §2.2 the largest rod load (all jacks extended, 1.25 g pitch-up) and
+#: §2.3.4 the load per jack at neutral, lbf as printed
+SEED_LEG_LOADS_LBF = {"maximum": 6400.0, "neutral": 3720.0}
+SEED_LEG_LOADS_TEXT = (f"seed 000 §2.2: {SEED_LEG_LOADS_LBF['maximum']:,.0f} lbf, all jacks extended, 1.25 g pitch-up; "
+                       f"§2.3.4: {SEED_LEG_LOADS_LBF['neutral']:,.0f} lbf per jack at neutral")
+
+
+def leg_load_case(model: PlatformModel, q, qd=None, qdd=None) -> dict:
+    """The leg loads of one manoeuvre state (:func:`leg_loads`) with the pose, the leg lengths,
+    the extremes and the moving mass: what ``hydroservo platform loads`` reports (SI)."""
+    q = np.asarray(q, float)
+    qd = np.zeros(6) if qd is None else np.asarray(qd, float)
+    qdd = np.zeros(6) if qdd is None else np.asarray(qdd, float)
+    f = leg_loads(model, q, qd, qdd)
+    return {"pose": q.tolist(), "pose_rate": qd.tolist(), "pose_acceleration": qdd.tolist(), "leg_forces": f.tolist(),
+            "leg_lengths": K.inverse(model.platform, q).tolist(), "max_leg_force": float(np.max(f)),
+            "min_leg_force": float(np.min(f)), "moving_mass": float(model.p[D.PP_MASS])}

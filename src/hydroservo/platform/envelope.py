@@ -125,6 +125,16 @@ def combined_fraction(platform: Platform, lims: list[AxisLimit], kind: str = "fu
     return lo
 
 
+#: seed 000 §1.2: the Series 400 reaches every combination of 20 % of its single-axis excursions
+SERIES400_COMBINED_FRACTION = 0.20
+
+
+def combined_fraction_text(fraction: float) -> str:
+    """The combined-motion result in words, beside the seed's Series 400 figure (§1.2)."""
+    return (f"every combination of {100 * fraction:.1f} % of the single-axis excursions is reachable "
+            f"(seed 000 §1.2: {100 * SERIES400_COMBINED_FRACTION:.0f} % for the Series 400)")
+
+
 @dataclass
 class Envelope:
     kind: str

@@ -52,6 +52,22 @@ SEED_MODES = {
 #: the stiffness raised in this ratio (docs/platform.md)
 SEED_SPRING_FACTOR_RATIO = 0.68 / 0.43
 
+#: seed 000 §2.3.5: with force (pressure) feedback every mode of the motion system is damped
+FORCE_FEEDBACK_FINDING = "seed 000 §2.3.5: force (pressure) feedback damps all modes"
+
+#: how the seed's S = 15 / 45 in row is obtained, and which modes are not hydraulic (seed 000 §2.3.1-2.3.2)
+SEED_CONVENTION_NOTE = ("seed's way: its S = 15 / 45 in row keeps the S = 30 in geometry and raises the eq. 2.17 factor from "
+                        "0.43 to 0.68 (every mode x 1.2575). The six platform modes are oil-column (hydraulic) modes of the "
+                        "rigid payload; SAP IV's 14-48 Hz lateral cylinder modes and the measured 50 Hz are structural "
+                        "(beam modes of the jacks: `hydroservo calc`, beam.*; docs/platform.md).")
+
+
+def seed_mode_lines() -> list[str]:
+    """The seed's §2.3.1 mode table as two lines of text (S = 30 in; S = 15 / 45 in)."""
+    s = SEED_MODES
+    return ["seed 000 §2.3.1 (S = 30 in): " + ", ".join(f"{lab} {f:g} Hz" for lab, f in zip(s["labels"], s["S=30in"])),
+            "seed 000 §2.3.1 (S = 15 / 45 in): " + ", ".join(f"{lab} {f:g} Hz" for lab, f in zip(s["labels"], s["S=15/45in"]))]
+
 #: seed 000 §2.3.2: the motion system's modes at the upper platform's centroid from the SAP IV finite
 #: element model (oil columns as trusses, cylinder and rod as beams; the seed's Reference 5)
 SAP_IV_MODES = {

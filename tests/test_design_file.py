@@ -242,7 +242,7 @@ def test_study_with_an_unreadable_design_is_a_clean_error(tmp_path, kind):
 
 @pytest.mark.parametrize("old, new, field", [
     ("poisson_ratio = 0.25           # §2.2.1: Poisson ratio 0.25", "poisson_ratio = 0.6", "materials.body.poisson_ratio"),
-    ("air_content = 0.0 ", "air_content = 1.5 ", "fluid.air_content"),
+    ("air_fraction = 0.0 ", "air_fraction = 1.5 ", "fluid.air_fraction"),
 ])
 @pytest.mark.parametrize("command", [["calc"], ["simulate", "--scenario", "step"], ["linearize"]])
 def test_physical_ranges_checked_by_every_command(tmp_path, old, new, field, command):
@@ -267,3 +267,16 @@ def test_fluid_properties_outside_any_hydraulic_liquid_are_refused_in_units(indu
     probs = _problems(industrial_raw)
     assert "fluid.bulk_modulus = 1e-20 psi must be at least 1,450.4 psi [10.000 MPa]" in probs
     assert any(p.startswith("fluid.density = 870 g/m^3 must be at least") for p in probs)
+
+
+def test_former_field_name_air_content_still_reads_as_air_fraction():
+    """Files written before the field took the name the kernels use (air_fraction) keep working."""
+    import tomllib
+
+    from conftest import S500_PATH
+    from hydroservo.design import parse_design
+
+    raw = tomllib.loads(S500_PATH.read_text())
+    raw["fluid"].pop("air_fraction")
+    raw["fluid"]["air_content"] = 0.004
+    assert parse_design(raw).fluid.air_fraction == pytest.approx(0.004)

@@ -31,7 +31,7 @@ DERIVED_FROM: dict[str, str] = {
     "annulus_area": "cylinder.bore and cylinder.rod_diameter",
     "load_mass": "load.mass (or load.weight)",
     "pressure": "supply.relief_pressure (else supply.pressure)",
-    "bulk_modulus": "fluid.bulk_modulus and fluid.air_content",
+    "bulk_modulus": "fluid.bulk_modulus and fluid.air_fraction",
     "load": "load.max_rod_load (else cap area x supply.pressure)",
     "pin_length": "cylinder.pivot_length_max",
     "length": "cylinder.rod_length (else cylinder.pivot_length_max, else 2 x stroke)",

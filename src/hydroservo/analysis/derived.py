@@ -92,7 +92,7 @@ def fluid_state(design: Design) -> FluidState:
             f"(presets: Shell Tellus 46, MIL-H-5606)",
         )
     p_abs = design.supply.pressure + P_ATM
-    beta_e = float(mixture_bulk_modulus(p_abs, beta, f.air_content)) if f.air_content > 0 else beta
+    beta_e = float(mixture_bulk_modulus(p_abs, beta, f.air_fraction)) if f.air_fraction > 0 else beta
     return FluidState(
         name=f.name,
         density=float(density),

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import AliasChoices, Field, model_validator
 
 from hydroservo.design.base import (  # the types of this schema's fields
     Acceleration,
@@ -75,8 +75,10 @@ class Fluid(Section):
     # bounds of every hydraulic liquid (mineral oils ~870, phosphate esters ~1150 kg/m^3; bulk moduli
     # 1-2 GPa): a value outside is a unit slip, and the hydraulic modes and the simulation would be meaningless
     density: Density | None = Field(None, ge=300.0, le=3000.0, description="density at operating temperature (preset if omitted; within the range of hydraulic liquids)")
-    bulk_modulus: Modulus | None = Field(None, ge=1e7, le=1e11, description="isothermal tangent bulk modulus of the air-free oil (preset if omitted; entrained air is air_content)")
-    air_content: RatioNN = Field(0.0, lt=1.0, description="entrained free-air volume fraction at atmospheric pressure")
+    bulk_modulus: Modulus | None = Field(None, ge=1e7, le=1e11, description="isothermal tangent bulk modulus of the air-free oil (preset if omitted; entrained air is air_fraction)")
+    air_fraction: RatioNN = Field(0.0, lt=1.0, validation_alias=AliasChoices("air_fraction", "air_content"),
+                                  description="entrained free-air volume fraction at atmospheric pressure "
+                                              "(files may still call it air_content)")
     temperature: Temperature = Field(description="operating temperature")
     viscosity: Viscosity | None = Field(None, description="dynamic viscosity at operating temperature (else from the table/preset)")
     viscosity_table: ViscosityTable | None = None

@@ -62,24 +62,24 @@ def series_effective_bulk_modulus(
 
 def air_volume_fraction_at_pressure(
     pressure: Any,
-    air_fraction_ref: float,
+    air_fraction: float,
     oil_bulk_modulus: float,
     pressure_ref: float = P_ATM,
     polytropic_exponent: float = 1.0,
 ) -> Any:
     """Volume fraction V_air/V_t at absolute ``pressure`` of a mixture holding the
-    fraction ``air_fraction_ref`` at ``pressure_ref``: the gas follows p V**n = const,
+    fraction ``air_fraction`` at ``pressure_ref``: the gas follows p V**n = const,
     the oil V_l = V_l0 exp(-(p - p0)/beta_oil) (constant tangent modulus)."""
     p = np.asarray(pressure, dtype=float)
-    v_l = (1.0 - air_fraction_ref) * np.exp((pressure_ref - p) / oil_bulk_modulus)
-    v_g = air_fraction_ref * (pressure_ref / p) ** (1.0 / polytropic_exponent)
+    v_l = (1.0 - air_fraction) * np.exp((pressure_ref - p) / oil_bulk_modulus)
+    v_g = air_fraction * (pressure_ref / p) ** (1.0 / polytropic_exponent)
     return _out(v_g / (v_l + v_g))
 
 
 def mixture_bulk_modulus_scalar(
     pressure: float,
     oil_bulk_modulus: float,
-    air_fraction_ref: float,
+    air_fraction: float,
     pressure_ref: float = P_ATM,
     polytropic_exponent: float = 1.0,
 ) -> float:
@@ -98,7 +98,7 @@ def mixture_bulk_modulus_scalar(
     with numba for its chamber equations.  Pressures at or below zero absolute
     are held at 1 Pa (the gas law has no meaning there).
     """
-    n, x0, p0, bl = polytropic_exponent, air_fraction_ref, pressure_ref, oil_bulk_modulus
+    n, x0, p0, bl = polytropic_exponent, air_fraction, pressure_ref, oil_bulk_modulus
     if x0 <= 0.0:
         return bl
     pp = pressure if pressure > 1.0 else 1.0
@@ -110,7 +110,7 @@ def mixture_bulk_modulus_scalar(
 def mixture_bulk_modulus_slope_scalar(
     pressure: float,
     oil_bulk_modulus: float,
-    air_fraction_ref: float,
+    air_fraction: float,
     pressure_ref: float = P_ATM,
     polytropic_exponent: float = 1.0,
 ) -> float:
@@ -128,7 +128,7 @@ def mixture_bulk_modulus_slope_scalar(
     tangent modulus constant.  Absolute Pa; plain floats and ``math``, compiled by the
     simulator beside the law itself.
     """
-    n, x0, p0, bl = polytropic_exponent, air_fraction_ref, pressure_ref, oil_bulk_modulus
+    n, x0, p0, bl = polytropic_exponent, air_fraction, pressure_ref, oil_bulk_modulus
     if x0 <= 0.0 or pressure <= 1.0:
         return 0.0
     pp = pressure
@@ -145,12 +145,12 @@ _mixture_bulk_modulus_v = np.vectorize(mixture_bulk_modulus_scalar, otypes=[floa
 def mixture_bulk_modulus(
     pressure: Any,
     oil_bulk_modulus: float,
-    air_fraction_ref: float,
+    air_fraction: float,
     pressure_ref: float = P_ATM,
     polytropic_exponent: float = 1.0,
 ) -> Any:
     """numpy-vectorised :func:`mixture_bulk_modulus_scalar` (``pressure`` float or array)."""
-    return _out(_mixture_bulk_modulus_v(pressure, oil_bulk_modulus, air_fraction_ref, pressure_ref, polytropic_exponent))
+    return _out(_mixture_bulk_modulus_v(pressure, oil_bulk_modulus, air_fraction, pressure_ref, polytropic_exponent))
 
 
 def thin_tube_bulk_modulus(youngs_modulus: float, wall_thickness: float, inner_diameter: float) -> float:

@@ -219,7 +219,7 @@ class Channel:
 
         # fluid
         put("bulk_modulus", fl.bulk_modulus)
-        put("air_fraction", design.fluid.air_content)
+        put("air_fraction", design.fluid.air_fraction)
         put("p_atm", P_ATM)
         put("polytropic", 1.0)
         put("density", rho)

@@ -327,8 +327,8 @@ class DDVParameters:
             v = getattr(dd, name)
             if v is not None:
                 kw[name] = v
-        if design.fluid.air_content > 0:
-            kw["air_fraction"] = design.fluid.air_content
+        if design.fluid.air_fraction > 0:
+            kw["air_fraction"] = design.fluid.air_fraction
         return cls(supply_pressure=design.supply.pressure, return_pressure=design.supply.return_pressure,
                    spool_force=dd.spool_force, spool_stroke=sv.spool_stroke, slot_count=dd.slot_count,
                    slot_width=dd.slot_width, diametral_clearance=dd.diametral_clearance,

@@ -38,6 +38,7 @@ def test_design_analysis_uses_the_design_stroke_for_the_washout_travel():
     import tomllib
 
     from conftest import S500_PATH
+    from hydroservo import units
     from hydroservo.analysis import analyse
     from hydroservo.design import parse_design
 
@@ -47,6 +48,6 @@ def test_design_analysis_uses_the_design_stroke_for_the_washout_travel():
     d = parse_design(raw)
     q = analyse(d).quantities
     c = d.cylinder
-    assert q["washout.travel"].value == pytest.approx(0.5 * 40 * 0.0254 - max(c.cushion_length_cap, c.cushion_length_rod))
+    assert q["washout.travel"].value == pytest.approx(0.5 * units.parse("40 in", "m") - max(c.cushion_length_cap, c.cushion_length_rod))
     assert q["washout.max_velocity"].value == pytest.approx(math.sqrt(2 * d.performance.washout_acceleration
                                                                       * q["washout.travel"].value))

@@ -206,3 +206,9 @@ def test_mixture_bulk_modulus_slope_limits():
     assert slope(5e6, 1.5e9, 0.0) == 0.0  # air-free oil: constant tangent modulus
     assert slope(0.5, 1.5e9, 0.01) == 0.0  # held at 1 Pa absolute
     assert abs(slope(3e8, 1.5e9, 0.01)) < 1e-3  # the air fully compressed: beta_e -> beta_l
+
+
+def test_a_misspelled_alias_suggests_the_fluid_it_names():
+    # "NATO H-515" is an alias of MIL-H-5606: the hint gives the preset's name
+    with pytest.raises(InputError, match="did you mean 'MIL-H-5606'"):
+        get_fluid("NATO H515x")

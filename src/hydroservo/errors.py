@@ -32,16 +32,18 @@ class CalculationError(HydroservoError):
 
 
 def did_you_mean(name: str, options, prefix: str = "; ", *, listing: str | None = None,
-                 cutoff: float = 0.6, key=None) -> str:
+                 cutoff: float = 0.6, key=None, aliases=None) -> str:
     """The hint an unknown-name message ends with: ``"; did you mean 'x'?"`` for the
     closest of ``options`` (:func:`difflib.get_close_matches`), else, when
     ``listing`` names them (``"expected one of"``), ``"; expected one of: a, b"``,
     else ``""``.  ``key`` normalises names before comparing (e.g. case and
-    punctuation of valve or fluid names); the suggestion is the option as written."""
+    punctuation of valve or fluid names); the suggestion is the option as written.
+    ``aliases`` maps further accepted spellings to the option each one names."""
     import difflib
 
     opts = list(options)
-    keyed = {(key(o) if key else o): o for o in opts}
+    pairs = [(o, o) for o in opts] + list((aliases or {}).items())
+    keyed = {(key(k) if key else k): v for k, v in pairs}
     close = difflib.get_close_matches(key(name) if key else name, list(keyed), n=1, cutoff=cutoff)
     if close:
         return f"{prefix}did you mean '{keyed[close[0]]}'?"

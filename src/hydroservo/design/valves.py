@@ -202,8 +202,9 @@ def get_valve(name: str, presets: list[ValvePreset] | tuple[ValvePreset, ...] | 
     if hit is not None:
         return hit
     names = [p.name for p in pool]
-    raise InputError(field_name, name, f"is not a known servovalve{did_you_mean(name, names, key=_key, cutoff=0.5)}; "
-                                       f"known valves: {', '.join(names)}")
+    aliases = {a: p.name for p in pool for a in p.aliases}
+    hint = did_you_mean(name, names, key=_key, cutoff=0.5, aliases=aliases)
+    raise InputError(field_name, name, f"is not a known servovalve{hint}; known valves: {', '.join(names)}")
 
 
 def resolve(preset: str | None, datasheet: str | Path | None, base_dir: str | Path | None = None) -> ValvePreset:

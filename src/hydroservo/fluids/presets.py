@@ -127,6 +127,8 @@ _BY_KEY: dict[str, Fluid] = {}
 for _f in PRESETS.values():
     for _alias in (_f.name, *_f.aliases):
         _BY_KEY[_key(_alias)] = _f
+#: each alias -> the preset's name (the "did you mean" hint names the preset)
+_ALIASES = {a: f.name for f in PRESETS.values() for a in f.aliases}
 
 
 def fluid_names() -> list[str]:
@@ -143,5 +145,5 @@ def get_fluid(name: str) -> Fluid:
     hit = _BY_KEY.get(_key(name))
     if hit is not None:
         return hit
-    raise InputError("fluid", name, f"is not a known fluid{did_you_mean(name, PRESETS, key=_key, cutoff=0.5)}; "
+    raise InputError("fluid", name, f"is not a known fluid{did_you_mean(name, PRESETS, key=_key, cutoff=0.5, aliases=_ALIASES)}; "
                                     f"known fluids: {', '.join(PRESETS)}")

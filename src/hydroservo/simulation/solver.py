@@ -6,10 +6,11 @@ order 4(3), of Hairer & Wanner 1996 on request; coefficients and sources in
 :mod:`.solver_tableaus`), embedded error estimate, PI step-size control,
 Hairer's initial-step selection, continuous (dense) output at ``t_eval``,
 exact landing on input discontinuities (``tstops``) and located state events
-with restart.  The integration loop is a numba kernel
-(:func:`.solver_kernel.integrate`, ``cache=True``) that takes the model's
-functions as first-class function arguments, so it is compiled once for all
-models and later processes load it from numba's on-disk cache.
+with restart; or, with ``method="bdf"``, the variable-order NDF that keeps its Jacobian.
+The integration loop is one numba kernel (:func:`.solver_kernel.integrate`, ``cache=True``:
+one driver loop, the methods' steps in :mod:`.solver_rosenbrock` and :mod:`.solver_bdf`)
+that takes the model's functions as compiled addresses, so it is compiled once for all
+models and methods and later processes load it from numba's on-disk cache.
 
 Model functions (see :mod:`.solver_types`; decorate with ``@rhs_function``
 etc., or any ``numba.njit(cache=True)`` function with the same arguments)::
@@ -53,6 +54,32 @@ from .solver_status import (
     STATUS_TEXT,
     STEP_UNDERFLOW,
     STOPPED,
+)
+from .solver_options import (
+    BDF,
+    FO_GAMMA,
+    FO_H_INIT,
+    FO_H_MAX,
+    FO_T0,
+    FO_T1,
+    IO_ARROW_BS,
+    IO_ARROW_NB,
+    IO_CONTROLLER,
+    IO_DENSE_ROWS,
+    IO_ERROR_ORDER,
+    IO_MAX_EVENTS,
+    IO_MAX_STEPS,
+    IO_METHOD,
+    IO_N_EVENTS,
+    IO_ORDER,
+    IO_STAGES,
+    IO_TIME_MODE,
+    IO_USE_JAC,
+    N_INT_OPTIONS,
+    N_REAL_OPTIONS,
+    ROSENBROCK,
+    pack_functions,
+    pack_tableau,
 )
 from .solver_tableaus import TABLEAUS
 from .solver_types import (
@@ -128,6 +155,26 @@ def tableau_arrays(method: str = "rodas5p") -> tuple:
             int(tb.error_order),
         )
     return _TAB_CACHE[key]
+
+
+#: the BDF method has no tableau: an empty one of the packed shape (no stages, no dense rows)
+_NO_TABLEAU = np.zeros((4, 0))
+
+
+def packed_tableau(method: str) -> tuple:
+    """``(tableau, gamma, order, error_order)`` of ``method`` as the kernel takes them
+    (:func:`.solver_options.pack_tableau`); the BDF method has none (its constants are its own)."""
+    key = method.lower()
+    if key == "bdf":
+        return _NO_TABLEAU, 0.0, 1, 1
+    hit = _PACKED.get(key)
+    if hit is None:
+        A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays(key)
+        hit = _PACKED[key] = (pack_tableau(A, C, c, d, m, e, H), gamma, order, error_order)
+    return hit
+
+
+_PACKED: dict[str, tuple] = {}
 
 
 @dataclass
@@ -317,18 +364,15 @@ def _dense_groups(n: int) -> tuple:
 _DIRECT: dict = {}
 
 
-def _kernel(method: str) -> DirectCall:
-    """The kernel for ``method`` ("bdf" or a Rosenbrock tableau), called through its compiled
-    entry point (:class:`DirectCall`); the module is imported, i.e. the cached kernel loaded,
-    on first use."""
-    key = "bdf" if method == "bdf" else "rosenbrock"
-    hit = _DIRECT.get(key)
+def _kernel() -> DirectCall:
+    """The compiled integrator (:func:`.solver_kernel.integrate`, every method), called through
+    its compiled entry point (:class:`DirectCall`); the module is imported, i.e. the cached
+    kernel loaded, on first use."""
+    hit = _DIRECT.get("kernel")
     if hit is None:
-        if key == "bdf":
-            from .solver_bdf import integrate_bdf as kernel
-        else:
-            from .solver_kernel import integrate as kernel
-        hit = _DIRECT[key] = DirectCall(kernel)
+        from .solver_kernel import integrate
+
+        hit = _DIRECT["kernel"] = DirectCall(integrate)
     return hit
 
 
@@ -538,49 +582,40 @@ def solve(
         if arrow_nb < 1 or arrow_bs < 1 or (n - arrow_nb) % arrow_bs or arrow_nb >= n:
             raise InputError("arrow", arrow, f"must be (border, block) with border >= 1 and {n} - border a multiple of block")
     method = check_method(method)
-    kernel = _kernel(method)
-    # the BDF kernel ignores the tableau arguments
-    A, C, c, d, m, e, H, gamma, order, error_order = tableau_arrays("rodas5p" if method == "bdf" else method)
-    start = time.perf_counter()
-    (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = kernel(
+    kernel = _kernel()
+    tableau, gamma, order, error_order = packed_tableau(method)
+    functions = pack_functions(
         addresses(rhs, RHS_SIGNATURE),
         addresses(no_jac if jac is None else jac, JAC_SIGNATURE),
-        0 if jac is None else 1,
-        color_ptr,
-        color_cols,
-        pattern,
         addresses(dfdt, DFDT_SIGNATURE),
-        time_mode,
         addresses(events, EVENTS_SIGNATURE),
-        n_events,
-        dirs,
         addresses(stop_at_event if handler is None else handler, HANDLER_SIGNATURE),
-        t0,
-        t1,
-        y0a,
-        pa,
-        te,
-        rt,
-        at,
-        h_max,
-        float(h_init),
-        int(max_steps),
-        ts,
-        int(max_events),
-        A,
-        C,
-        c,
-        d,
-        m,
-        e,
-        H,
-        gamma,
-        order,
-        error_order,
-        _CONTROLLERS[controller],
-        arrow_nb,
-        arrow_bs,
     )
+    opts = [0] * N_INT_OPTIONS  # filled as a list, one array made at the end (~1 us, not ~3)
+    opts[IO_METHOD] = BDF if method == "bdf" else ROSENBROCK
+    opts[IO_USE_JAC] = 0 if jac is None else 1
+    opts[IO_TIME_MODE] = time_mode
+    opts[IO_N_EVENTS] = n_events
+    opts[IO_MAX_STEPS] = int(max_steps)
+    opts[IO_MAX_EVENTS] = int(max_events)
+    opts[IO_ORDER] = order
+    opts[IO_ERROR_ORDER] = error_order
+    opts[IO_CONTROLLER] = _CONTROLLERS[controller]
+    opts[IO_ARROW_NB] = arrow_nb
+    opts[IO_ARROW_BS] = arrow_bs
+    opts[IO_STAGES] = tableau.shape[1]
+    opts[IO_DENSE_ROWS] = tableau.shape[0] - 2 * tableau.shape[1] - 4
+    options = np.array(opts, np.int64)
+    vals = [0.0] * N_REAL_OPTIONS
+    vals[FO_T0] = t0
+    vals[FO_T1] = t1
+    vals[FO_H_MAX] = h_max
+    vals[FO_H_INIT] = float(h_init)
+    vals[FO_GAMMA] = gamma
+    reals = np.array(vals)
+    start = time.perf_counter()
+    (out, n_valid, tf, yf, status, fail_comp, h_last, stats, ev_t, ev_idx, ev_dir, n_ev) = kernel(
+        functions, options, reals, tableau, color_ptr, color_cols, pattern, dirs, y0a, pa, te, rt, at, ts)
     wall = time.perf_counter() - start
     return SolveResult(
         t=te,

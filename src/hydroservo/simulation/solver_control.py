@@ -1,4 +1,4 @@
-"""Step control shared by the compiled solver kernels (numba, nopython, cached): machine
+"""Step control shared by the compiled solver (numba, nopython, cached): machine
 constants, finiteness checks, the component that limits a step, Hairer's initial step and
 the (re)start of an integration segment.
 
@@ -8,8 +8,8 @@ the (re)start of an integration segment.
   functions and the first step of the new segment.
 * :func:`start_run`: the output rows at or before t0 and the first tstop after it.
 
-The step-size controllers themselves are the kernels' own (the PI and predictive rules in
-:mod:`.solver_kernel`, the NDF order / step rule in :mod:`.solver_bdf`).
+The step-size controllers themselves are the methods' own (the PI and predictive rules in
+:mod:`.solver_rosenbrock`, the NDF order / step rule in :mod:`.solver_bdf`).
 """
 
 from __future__ import annotations
@@ -30,6 +30,16 @@ def first_nonfinite(v):
     for k in range(v.size):
         if not math.isfinite(v[k]):
             return k
+    return -1
+
+
+@nb.njit(cache=True, _nrt=False, error_model="numpy")
+def first_nonfinite_row(J):
+    """The first row of J holding a non-finite entry, or -1."""
+    for i in range(J.shape[0]):
+        for j in range(J.shape[1]):
+            if not math.isfinite(J[i, j]):
+                return i
     return -1
 
 
@@ -86,7 +96,7 @@ def initial_step(rhs, t, y, p, f0, rtol, atol, order, h_max, dist, ytmp, ftmp):
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
 def start_run(t_eval, tstops, t0, y, out):
-    """Both kernels' start: the output rows at t <= t0 get y; returns (first output row
+    """The run's start: the output rows at t <= t0 get y; returns (first output row
     still to fill, first tstop after t0)."""
     ie = 0
     while ie < t_eval.size and t_eval[ie] <= t0:

@@ -1,4 +1,4 @@
-"""State-event location for the compiled solver kernels (numba, nopython, cached).
+"""State-event location for the compiled solver (numba, nopython, cached).
 
 :func:`first_event` finds the earliest sign change of a switching function in its allowed
 direction over an accepted step and :func:`locate` brackets it by the Illinois method

@@ -1,4 +1,4 @@
-"""The Jacobian ``df/dy`` and ``df/dt`` for the compiled solver kernels (numba, nopython, cached).
+"""The Jacobian ``df/dy`` and ``df/dt`` for the compiled solver (numba, nopython, cached).
 
 :func:`jacobian`: the model's analytic ``jac`` or forward differences, one right-hand side
 per group of structurally orthogonal columns (Curtis, Powell & Reid 1974; the groups come

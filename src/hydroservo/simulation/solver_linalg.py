@@ -1,4 +1,4 @@
-"""Linear algebra of the compiled solver kernels (numba, nopython, cached): the iteration matrix
+"""Linear algebra of the compiled solver (numba, nopython, cached): the iteration matrix
 ``W = I/(h gamma) - J`` (Rosenbrock) or ``I/c - J`` (BDF) inverted once per factorisation and
 applied to each right-hand side as a matrix-vector product.
 
@@ -8,7 +8,7 @@ applied to each right-hand side as a matrix-vector product.
   ("arrow") Jacobian through its Schur complement (Golub & Van Loan, *Matrix Computations*,
   4th ed., sec. 3.2.11 / 4.5); :func:`solve_arrow` applies those factors, :func:`matvec_row`
   the dense inverse.
-* :func:`linear_algebra_buffers`: the storage both kernels allocate for the above.
+* :func:`linear_algebra_buffers`: the storage the kernel allocates for the above.
 * :data:`FASTMATH`, :data:`FASTMATH_DOT`: the fast-math flag sets of the solver's loops.
 
 Assumes float64, C-contiguous arrays (the Schur complement's corner ``W[:nb, :nb]`` is a
@@ -134,6 +134,23 @@ def matvec_row(a, x, out, r, n):
         out[r, i] = s
 
 
+@nb.njit(cache=True, _nrt=False, error_model="numpy", inline="always")
+def combine_rows(coef, X, out, n_rows, n_terms, transposed):
+    """out[i] = sum_j coef[i, j] X[j] for the first ``n_rows`` rows (``coef[j, i]`` when
+    ``transposed``): the rows of a small coefficient matrix times a row-major block of vectors,
+    state index innermost, zero coefficients skipped.  Inlined: it runs with its caller's
+    floating-point flags."""
+    n = X.shape[1]
+    for i in range(n_rows):
+        for k in range(n):
+            out[i, k] = 0.0
+        for j in range(n_terms):
+            cij = coef[j, i] if transposed else coef[i, j]
+            if cij != 0.0:
+                for k in range(n):
+                    out[i, k] += cij * X[j, k]
+
+
 @nb.njit(cache=True, _nrt=False, error_model="numpy")
 def _factor_dense(J, h, gamma, W, piv, row):
     """W <- (I/(h gamma) - J)^-1."""
@@ -246,7 +263,7 @@ def factor_any(J, h, gamma, W, piv, row, nb_, bs, tP, tQ):
 
 @nb.njit(cache=True, error_model="numpy")
 def linear_algebra_buffers(n, arrow_nb, arrow_bs):
-    """Both kernels' Jacobian and factorisation storage, sized as factor_any / solve_arrow
+    """The kernel's Jacobian and factorisation storage, sized as factor_any / solve_arrow
     read it: J, W, piv, row, tP (P rows, then a D-block buffer), tQ, zbuf."""
     return (np.zeros((n, n)), np.empty((n, n)), np.empty(n, np.int64), np.empty(n),
             np.empty((2 * max(arrow_bs, 1), max(arrow_nb, arrow_bs, 1))), np.empty((max(arrow_nb, 1), max(arrow_bs, 1))),

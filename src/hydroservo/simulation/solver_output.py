@@ -1,11 +1,11 @@
-"""Continuous (dense) output and result buffers of the compiled solver kernels (numba, cached).
+"""Continuous (dense) output and result buffers of the compiled solver (numba, cached).
 
 * :func:`dense`: the Rosenbrock interpolant ``y(t_n + theta h)`` from the step's end points
   and the coefficient rows ``K = H U`` of the tableau (Hairer & Wanner, *Solving ODEs II*,
   Sec. IV.7; the ``H`` rows of :mod:`.solver_tableaus`).
 * :func:`dense_bdf`: the BDF interpolant, the polynomial of the backward differences
   (Shampine & Reichelt 1997; scipy's ``BdfDenseOutput``).
-* :func:`result_arrays`: the output table, stats vector and event log both kernels return.
+* :func:`result_arrays`: the output table, stats vector and event log the kernel returns.
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def dense_bdf(theta, D, order, out):
 
 @nb.njit(cache=True, error_model="numpy")
 def result_arrays(n_out, n, max_events):
-    """Both kernels' results: the output table (rows past the last valid one are set to NaN
+    """The kernel's results: the output table (rows past the last valid one are set to NaN
     at the end), the counters and the event log (time, index, direction)."""
     m = max(max_events, 0)
     return (np.empty((n_out, n)), np.zeros(N_STATS, np.int64), np.full(m, np.nan), np.full(m, -1, np.int64),

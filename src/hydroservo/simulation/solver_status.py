@@ -1,10 +1,11 @@
-"""Status codes and the statistics vector of the compiled solver kernels: the one definition.
+"""Status codes and the statistics vector of the compiled solver: the one definition.
 
-Both kernels (:func:`.solver_kernel.integrate`, Rosenbrock, and :func:`.solver_bdf.integrate_bdf`,
-BDF) return ``status`` as one of the codes below and count their work in an int64 vector whose
-slots are the ``ST_*`` indices; :func:`.solver.solve` reads both and explains a status with
-:data:`STATUS_TEXT`.  Plain module-level ints (no ``IntEnum``), so that numba reads them as
-compile-time constants in the kernels.
+The kernel (:func:`.solver_kernel.integrate`, every method) returns ``status`` as one of the
+codes below and counts its work in an int64 vector whose slots are the ``ST_*`` indices;
+:func:`.solver.solve` reads both and explains a status with :data:`STATUS_TEXT`.  A method's
+step attempt reports one of the outcomes ``ACCEPTED`` ... ``FAILED`` to the driver loop.  Plain
+module-level ints (no ``IntEnum``), so that numba reads them as compile-time constants in
+the kernel.
 """
 
 from __future__ import annotations
@@ -24,7 +25,16 @@ STATUS_TEXT = {
     STOPPED: "stopped by the event handler",
 }
 
-# slots of the kernels' stats vector (``SolveResult.n_steps`` etc.)
+# outcomes of one step attempt (a method's ``attempt``, read by the driver loop)
+ACCEPTED = 0  #: the step passed its error test
+REJECTED = 1  #: the error test failed (the values were finite): a smaller step
+REJECTED_NONFINITE = 2  #: a non-finite value in the step: a smaller step, remembered for the diagnosis
+REJECTED_UNSOLVED = 3  #: the iteration matrix was singular or the Newton iteration did not converge
+FAILED = 4  #: the run cannot go on (a non-finite Jacobian): ends with NON_FINITE
+#: "no component to report" in an attempt's result
+KEEP = -2
+
+# slots of the kernel's stats vector (``SolveResult.n_steps`` etc.)
 ST_STEPS = 0  #: accepted steps
 ST_REJECTED = 1  #: rejected step attempts
 ST_RHS = 2  #: right-hand-side evaluations (the finite-difference Jacobian's included)

@@ -1,4 +1,4 @@
-"""Numba signatures of the model functions the compiled solver calls, and of the kernels themselves.
+"""Numba signatures of the model functions the compiled solver calls, and of the kernel itself.
 
 The solver kernel takes the model's functions as *first-class function*
 arguments typed with these signatures (``numba.types.FunctionType``).  That
@@ -93,12 +93,12 @@ dfdt_function = _decorator(DFDT_SIGNATURE)
 handler_function = _decorator(HANDLER_SIGNATURE)
 
 
-# The kernels make first-class function values (``_from_addresses``); numba flags that
+# The kernel makes first-class function values (``_from_addresses``); numba flags that
 # feature as experimental each time it compiles them (a cache miss), which would only be noise.
 warnings.filterwarnings("ignore", message="First-class function type feature is experimental",
                         category=NumbaExperimentalFeatureWarning)
 
-#: a model function as the kernels take it: int64 ``[c_address, jit_address]`` (see :func:`addresses`)
+#: a model function as the kernel takes it: int64 ``[c_address, jit_address]`` (see :func:`addresses`)
 ADDRESS_TYPE = types.int64[::1]
 
 
@@ -128,7 +128,7 @@ def _from_addresses(fntype):
             voidptr = context.get_value_type(types.voidptr)
             fn = cgutils.create_struct_proxy(fntype)(context, builder)
             fn.c_addr = builder.inttoptr(args[0], voidptr)
-            fn.py_addr = ir.Constant(voidptr, None)  # never boxed: the kernels only call it
+            fn.py_addr = ir.Constant(voidptr, None)  # never boxed: the kernel only calls it
             fn.jit_addr = builder.inttoptr(args[1], voidptr)
             return fn._getvalue()
 
@@ -147,7 +147,7 @@ _ADDRESSES: dict = {}
 
 
 def addresses(fn, signature) -> np.ndarray:
-    """``fn`` as the kernels take it: int64 ``[c_address, jit_address]`` for ``signature``.
+    """``fn`` as the kernel takes it: int64 ``[c_address, jit_address]`` for ``signature``.
 
     - a numba dispatcher: its cfunc wrapper and its compiled function (compiled for
       ``signature`` now if it is not yet, or numba's typing error if it cannot be); the kernel
@@ -187,11 +187,11 @@ class DirectCall:
     """Call a dispatcher compiled for exactly one signature through its compiled entry point.
 
     A numba dispatcher resolves the type of every argument on every call before it picks
-    the compiled version (~20 us for the solver kernels' 37 arguments).  The compiled entry
+    the compiled version (~20 us for a kernel of many arguments).  The compiled entry
     point skips the resolution but trusts its arguments, so each array is checked here (type,
     dtype, rank, C order: ~0.2 us); an argument that fails goes through the dispatcher, which
     converts it or raises numba's usual ``TypeError``.  Scalars are converted with checks by
-    the entry point itself.  (Function arguments are not accepted: the kernels take model
+    the entry point itself.  (Function arguments are not accepted: the kernel takes model
     functions as address arrays, :func:`addresses`.)
     """
 
@@ -202,7 +202,7 @@ class DirectCall:
 
     def _resolve(self) -> None:
         ovs = self.dispatcher.overloads
-        if len(ovs) != 1:  # pragma: no cover - the kernels are compiled for one signature
+        if len(ovs) != 1:  # pragma: no cover - the kernel is compiled for one signature
             self._entry = self.dispatcher
             return
         (sig, cres), = ovs.items()
@@ -270,11 +270,10 @@ def continue_at_event(t, y, p, index, direction):
     return CONTINUE
 
 
-# --- the kernels' signature ---------------------------------------------------------------
+# --- the kernel's signature ----------------------------------------------------------------
 #
-# Both kernels, solver_kernel.integrate (Rosenbrock) and solver_bdf.integrate_bdf (BDF), are
-# compiled for this one signature, so that solve() calls either the same way.  The BDF takes
-# the tableau arguments (A ... error_order, controller) too and ignores them.
+# The driver loop, solver_kernel.integrate, runs every method (Rosenbrock and BDF) with its
+# arguments packed in a few arrays (solver_options: the slots of each).
 
 KERNEL_RETURN = types.Tuple(
     (
@@ -294,48 +293,25 @@ KERNEL_RETURN = types.Tuple(
 )
 
 KERNEL_SIGNATURE = KERNEL_RETURN(
-    ADDRESS_TYPE,  # rhs: [c_address, jit_address] (solver_types.addresses)
-    ADDRESS_TYPE,  # jac: [c_address, jit_address] (solver_types.addresses)
-    types.int64,  # use_jac
+    types.int64[:, ::1],  # functions: rows FN_* of [c_address, jit_address] (addresses())
+    types.int64[::1],  # options: integer options, slots IO_* (solver_options)
+    types.float64[::1],  # reals: real options, slots FO_*
+    types.float64[:, ::1],  # tableau: the Rosenbrock tableau, packed (solver_options.pack_tableau)
     types.int64[::1],  # color_ptr: column groups for the finite-difference Jacobian
     types.int64[::1],  # color_cols
     types.boolean[:, ::1],  # pattern: sparsity of df/dy
-    ADDRESS_TYPE,  # dfdt: [c_address, jit_address] (solver_types.addresses)
-    types.int64,  # time_mode: 0 finite difference, 1 autonomous, 2 dfdt()
-    ADDRESS_TYPE,  # events: [c_address, jit_address] (solver_types.addresses)
-    types.int64,  # n_events
-    types.int64[::1],  # directions
-    ADDRESS_TYPE,  # handler: [c_address, jit_address] (solver_types.addresses)
-    types.float64,  # t0
-    types.float64,  # t1
+    types.int64[::1],  # directions of the switching functions
     types.float64[::1],  # y0
     types.float64[::1],  # p (modified in place by handlers)
     types.float64[::1],  # t_eval
     types.float64[::1],  # rtol
     types.float64[::1],  # atol
-    types.float64,  # h_max
-    types.float64,  # h_init (<= 0: automatic)
-    types.int64,  # max_steps
     types.float64[::1],  # tstops
-    types.int64,  # max_events (log size)
-    types.float64[:, ::1],  # A
-    types.float64[:, ::1],  # C
-    types.float64[::1],  # c
-    types.float64[::1],  # d
-    types.float64[::1],  # m
-    types.float64[::1],  # e
-    types.float64[:, ::1],  # H
-    types.float64,  # gamma
-    types.int64,  # order
-    types.int64,  # error_order
-    types.int64,  # controller: 0 PI (Gustafsson/Soederlind), 1 predictive (Gustafsson 1994, as in RODAS)
-    types.int64,  # arrow_nb: border size of a bordered block-diagonal Jacobian (0: dense)
-    types.int64,  # arrow_bs: its block size
 )
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def model_functions(rhs_at, jac_at, dfdt_at, events_at, handler_at):
-    """Both kernels' model functions from their address arrays (solver_types.addresses)."""
+    """The kernel's model functions from their address arrays (solver_types.addresses)."""
     return (as_rhs(rhs_at[0], rhs_at[1]), as_jac(jac_at[0], jac_at[1]), as_dfdt(dfdt_at[0], dfdt_at[1]),
             as_events(events_at[0], events_at[1]), as_handler(handler_at[0], handler_at[1]))

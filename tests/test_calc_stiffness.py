@@ -89,6 +89,34 @@ def test_series500_minimum_near_30_inches():
     assert min(r["resonance.blocked_port_curve"]) >= r["resonance.blocked_port_minimum"] * (1 - 1e-12)
 
 
+def test_stiffness_curve_resolves_its_minimum_and_its_steep_end():
+    # seed 000 §2.3.4, written out: no cap-end line volume, 50 in^3 on the rod side
+    beta, a1, a2, ls, v2 = 150000 * PSI, 9.62 * IN**2, 4.71 * IN**2, 52 * IN, 50 * IN**3
+
+    def k(x):
+        return beta * (a1 / x + a2**2 / (v2 + a2 * (ls - x)))
+
+    res = minimize_scalar(k, bounds=(0.1 * ls, 0.99 * ls), method="bounded", options={"xatol": 1e-12})
+    k_min = k(res.x)
+    r = run("oil_column", S500)
+    xs, ks = np.array(r["oil_column.position_curve"]), np.array(r["oil_column.stiffness_curve"])
+    assert len(xs) == 241 and xs[0] == pytest.approx(1e-3 * ls) and xs[-1] == pytest.approx(ls)
+    assert ks == pytest.approx(k(xs), rel=1e-12)
+    # a line through the positions reads the least stiffness at its position to 1e-5 ...
+    assert np.interp(res.x, xs, ks) == pytest.approx(k_min, rel=1e-5)
+    # ... and stays within 0.1 % of k below 6.3 k_min (the report's axis), where k climbs as 1/x
+    fine = np.linspace(xs[0], xs[-1], 100001)
+    shown = k(fine) <= 6.3 * k_min
+
+    def line_error(xs, ks):
+        return np.max(np.abs(np.interp(fine[shown], xs, ks) / k(fine[shown]) - 1))
+
+    assert line_error(xs, ks) < 1e-3
+    coarse = run("oil_column", dict(S500, curve_points=27))  # (A h / V)^2 / 4 with h = L/26: a visible kink
+    xc, kc = np.array(coarse["oil_column.position_curve"]), np.array(coarse["oil_column.stiffness_curve"])
+    assert line_error(xc, kc) > 0.05
+
+
 def test_single_chamber_hand_calc_metric():
     # 60 mm bore, 1.5 GPa, 0.3 m column, 500 kg: f = A/(2pi) sqrt(beta/(m V))
     a = math.pi * 0.06**2 / 4

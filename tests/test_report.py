@@ -38,16 +38,28 @@ def _toml_with(path: Path, **top: str) -> str:
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
+    from hydroservo.analysis import derived as D
     from hydroservo.report import build_report
 
     root = tmp_path_factory.mktemp("report")
     design = root / "hostile.toml"
     design.write_text(_toml_with(S500_PATH, title=HOSTILE), encoding="utf-8")
     steps = []
-    res = build_report(design, root / "out", "both", progress=lambda s, label: steps.append(s))
+    derived = []  # the title of each design derive() runs on during the build
+    real = D.derive
+
+    def counting(d):
+        derived.append(d.title)
+        return real(d)
+
+    with pytest.MonkeyPatch.context() as mp:  # the module and every module holding the name
+        for mod in [m for name, m in sys.modules.items() if name.startswith("hydroservo")]:
+            if getattr(mod, "derive", None) is real:
+                mp.setattr(mod, "derive", counting)
+        res = build_report(design, root / "out", "both", progress=lambda s, label: steps.append(s))
     html = res.index.read_text(encoding="utf-8")
     data = json.loads(res.results_json.read_text(encoding="utf-8"))
-    return {"res": res, "html": html, "json": data, "steps": steps, "dir": root / "out"}
+    return {"res": res, "html": html, "json": data, "steps": steps, "dir": root / "out", "derived": derived}
 
 
 def _csv(report, fid: str) -> dict[str, np.ndarray]:
@@ -180,7 +192,6 @@ def test_failing_requirement_at_the_top(report):
 
 def test_passing_design_shows_no_failure(tmp_path):
     from hydroservo.analysis import analyse
-    from hydroservo.analysis.derived import derive
     from hydroservo.design import load_design
     from hydroservo.report import sections as S
 
@@ -189,7 +200,7 @@ def test_passing_design_shows_no_failure(tmp_path):
                  .replace('velocity = "24 in/s"', 'velocity = "21 in/s"'))
     d = load_design(p)
     a = analyse(d)
-    ctx = S.Context(d, a, derive(d), "si")
+    ctx = S.Context(d, a, "si")
     html = "".join(str(b) for b in S.summary_section(ctx).blocks)
     assert a.requirements and not a.failed_requirements()
     assert 'id="requirements-passed"' in html and f"All {len(a.requirements)} requirements met" in html
@@ -209,6 +220,14 @@ def test_results_json_matches_the_analysis(report):
     lin = report["json"]["linear"]
     assert lin["bandwidth_3db"] > 0 and lin["phase_margin_deg"] > 0
     assert "000" in report["json"]["validation"]["seeds"]
+
+
+def test_the_design_is_derived_once(report):
+    """One derivation of the design's areas, masses and fluid state (the analysis') serves the
+    simulations, the linear analysis and the figures; the seed validation loads and derives its
+    own case files."""
+    assert report["derived"].count(HOSTILE) == 1
+    assert report["derived"][0] == HOSTILE
 
 
 # --- the numbers behind the figures ------------------------------------------------------
@@ -260,6 +279,35 @@ def test_natural_frequency_methods_agree(report):
     assert np.min(lin) == pytest.approx(np.min(formula), rel=0.01)
     assert np.allclose(lin, formula, rtol=0.05)
     assert np.min(lin) > 5.0  # the 5 Hz requirement of seed 000 §1.2
+
+
+def test_oil_stiffness_figure_draws_the_analysis_curve(report):
+    c = _csv(report, "fig-oil-stiffness")
+    x, k = c["oil stiffness: position [m]"], c["oil stiffness: stiffness [N/m]"]
+    q = report["json"]["analysis"]["quantities"]
+    assert list(x) == q["oil_column.position_curve"]["value"] and list(k) == q["oil_column.stiffness_curve"]["value"]
+    # the least stiffness of seed 000 §2.3.4 in closed form: no cap-end line, 50 in^3 on the rod side,
+    # V1/V2 = (A1/A2)^1.5 at x* = A1^1.5 (V2l + A2 L) / (A1 A2 (sqrt A1 + sqrt A2))
+    a1 = math.pi / 4 * 3.5**2
+    a2 = a1 - math.pi / 4 * 2.5**2
+    x_star = a1**1.5 * (50 + a2 * 52) / (a1 * a2 * (math.sqrt(a1) + math.sqrt(a2))) * INCH
+    dp = _points(report, "fig-oil-stiffness")["least stiffness"]
+    assert dp["position"] == pytest.approx(x_star, rel=1e-12)
+    assert np.interp(x_star, x, k) == pytest.approx(dp["stiffness"], rel=1e-5)  # the curve meets its marker
+    assert np.min(k) >= dp["stiffness"] * (1 - 1e-12)
+
+
+def test_bearing_figures_take_the_analysis_drops_and_film(report):
+    pts = _points(report, "fig-bearing-piston-leakage")
+    assert pts["design land I"]["pressure_drop"] == pytest.approx(650 * PSI, rel=1e-12)  # seed 000 §3.3
+    assert pts["design land II"]["pressure_drop"] == pytest.approx(1500 * PSI, rel=1e-12)
+    q = report["json"]["analysis"]["quantities"]
+    film = _points(report, "fig-viscosity")["bearing piston"]
+    assert film["kinematic_viscosity"] == q["bearing.kinematic_viscosity"]["value"]
+    # seed 000 §3.2: 2.59e-6 reyn near the piston bearing at 140 degF (the preset's law gives 0.6 % less)
+    assert film["kinematic_viscosity"] * q["fluid.density"]["value"] == pytest.approx(2.59e-6 * PSI, rel=0.01)
+    assert q["bearing.viscosity"]["value"] == pytest.approx(film["kinematic_viscosity"] * q["fluid.density"]["value"],
+                                                            rel=1e-12)
 
 
 def test_cushion_profile_and_theory(report):

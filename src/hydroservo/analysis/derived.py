@@ -28,13 +28,20 @@ class FluidState:
     walther_max_error: float | None
     source: str
 
+    def kinematic_viscosity_at(self, temperature: float) -> float:
+        """m^2/s at another temperature: the Walther law (ASTM D341) of the fluid; the operating
+        value where the fluid has no law (a single viscosity was given)."""
+        if self.walther_a is None:
+            return self.kinematic_viscosity
+        from hydroservo.fluids import walther_kinematic_viscosity
+
+        return float(walther_kinematic_viscosity(temperature, self.walther_a, self.walther_b))
+
     def dynamic_viscosity_at(self, temperature: float) -> float:
         """Pa s at another temperature: Walther law for nu, density held constant."""
         if self.walther_a is None:
             return self.dynamic_viscosity
-        from hydroservo.fluids import walther_kinematic_viscosity
-
-        return float(walther_kinematic_viscosity(temperature, self.walther_a, self.walther_b)) * self.density
+        return self.kinematic_viscosity_at(temperature) * self.density
 
 
 @dataclass(frozen=True)

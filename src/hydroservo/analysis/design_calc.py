@@ -14,6 +14,7 @@ from contextvars import ContextVar
 
 from hydroservo.analysis.calc_errors import restate
 from hydroservo.analysis.derived import Derived, derive
+from hydroservo.analysis.losses import bearing_pressure_drops, film_viscosity
 from hydroservo.analysis.result import Analysis, Item, RequirementCheck, SectionResult
 from hydroservo.calcs import lookup
 from hydroservo.design.schema import Design
@@ -31,13 +32,15 @@ _DESIGN: ContextVar[Design | None] = ContextVar("design", default=None)
 
 
 def _section(key: str, title: str, calc_name: str, inputs: dict, *, prefix: str | None = None,
-             only: Callable[[str], bool] | None = None, skip_lists: bool = True) -> SectionResult:
+             only: Callable[[str], bool] | None = None, skip_lists: bool = True,
+             curves: bool = False) -> SectionResult:
     """Run ``calc_name`` on SI ``inputs``; each output becomes an item.
 
     ``prefix`` renames the output group (``bearing.force`` -> ``bearing_rod.force``)
-    when one calc runs on several components of the same design.  A calculation's
-    complaint is restated with the design key and the user's units
-    (hydroservo.analysis.calc_errors).
+    when one calc runs on several components of the same design.  List outputs are
+    left out (``skip_lists``), kept as items, or, with ``curves``, kept as curve items
+    (for the figures and the JSON, not the tables).  A calculation's complaint is
+    restated with the design key and the user's units (hydroservo.analysis.calc_errors).
     """
     spec = lookup.get(calc_name)
     try:
@@ -54,10 +57,11 @@ def _section(key: str, title: str, calc_name: str, inputs: dict, *, prefix: str 
         v = out[o.name]
         if v is None:  # not defined for these inputs (e.g. the crookedness response of a buckled column)
             continue
-        if skip_lists and isinstance(v, (list, tuple)):
+        is_list = isinstance(v, (list, tuple))
+        if is_list and skip_lists and not curves:
             continue
         name = o.name if prefix is None else f"{prefix}.{o.name.split('.', 1)[1]}"
-        sec.items.append(Item(name, _label(o.name, o.doc), v, o.unit, o.us))
+        sec.items.append(Item(name, _label(o.name, o.doc), v, o.unit, o.us, curve=curves and is_list))
     return sec
 
 
@@ -128,6 +132,21 @@ def fluid_section(d: Design, x: Derived) -> SectionResult:
     return sec
 
 
+def cylinder_body_inputs(d: Design, x: Derived, pressure: float) -> dict:
+    """The ``cylinder_body`` calc's SI inputs at internal ``pressure`` (seed 000 §2.2.2): the
+    design's tube, its crookedness and the axial load of that pressure on the full bore."""
+    c = d.cylinder
+    return dict(pressure=pressure, outside_diameter=c.outside_diameter, bore=c.bore,
+                initial_deflection=c.initial_deflection, yield_strength=d.materials.body.yield_strength,
+                axial_load=pressure * x.bore_area)
+
+
+def max_rod_load(d: Design, x: Derived) -> float:
+    """The compressive rod load the buckling checks take (seed 000 §2.2.2): ``load.max_rod_load``,
+    else supply pressure on the cap area."""
+    return d.load.max_rod_load if d.load.max_rod_load is not None else x.cap_area * d.supply.pressure
+
+
 def structure_sections(d: Design, x: Derived) -> list[SectionResult]:
     c, m = d.cylinder, d.materials
     p = x.design_pressure
@@ -147,11 +166,8 @@ def structure_sections(d: Design, x: Derived) -> list[SectionResult]:
                 endurance_strength=tmat.endurance_limit, stress_concentration_factor=t.stress_concentration)))
         else:
             parts.append(_section("tie_rods", "Tie rods", "tie_rods", base))
-    axial = p * x.bore_area
-    parts.append(_section("cylinder", "Cylinder body", "cylinder_body", dict(
-        pressure=p, outside_diameter=c.outside_diameter, bore=c.bore, initial_deflection=c.initial_deflection,
-        yield_strength=m.body.yield_strength, axial_load=axial)))
-    rod_load = d.load.max_rod_load if d.load.max_rod_load is not None else x.cap_area * d.supply.pressure
+    parts.append(_section("cylinder", "Cylinder body", "cylinder_body", cylinder_body_inputs(d, x, p)))
+    rod_load = max_rod_load(d, x)
     parts.append(_section("rod", "Piston rod buckling", "rod_buckling", dict(
         rod_outside_diameter=c.rod_diameter, rod_inside_diameter=c.rod_inside_diameter,
         length=c.rod_length or (c.pivot_length_max or 2 * c.stroke), modulus=m.rod.modulus,
@@ -178,7 +194,7 @@ def stiffness_sections(d: Design, x: Derived) -> list[SectionResult]:
         bulk_modulus=beta, cap_area=x.cap_area, rod_end_area=x.rod_end_area, stroke=c.stroke,
         cap_end_line_volume=c.line_volume_cap + c.dead_volume_cap, rod_end_line_volume=c.line_volume_rod + c.dead_volume_rod,
         jack_weight_neutral=w, jack_weight_extended=ld.weight_extended, jack_weight_retracted=ld.weight_retracted,
-        gravity=g))
+        gravity=g), curves=True)
     line_area = math.pi / 4 * c.line_diameter**2 if c.line_diameter else None
     dead_len = (c.dead_volume_cap + c.dead_volume_rod) / 2 / x.cap_area
     ul = _section("ulrich", "Effective natural frequency (Ulrich 1971, seed 001)", "ulrich_natural_frequency", dict(
@@ -189,6 +205,26 @@ def stiffness_sections(d: Design, x: Derived) -> list[SectionResult]:
     return [oil, ul]
 
 
+def _beam_geometry(d: Design) -> dict:
+    """The tube and rod of the actuator as the beam calcs take them (seed 000 §2.2.2, §2.3.2;
+    hydroservo.calcs.beam)."""
+    from hydroservo.analysis.derived import actuator_masses
+
+    c, m = d.cylinder, d.materials
+    tube_len, _, _ = actuator_masses(d)
+    return dict(tube_length=tube_len, rod_length=c.rod_length, tube_outside_diameter=c.outside_diameter, bore=c.bore,
+                rod_outside_diameter=c.rod_diameter, rod_inside_diameter=c.rod_inside_diameter,
+                tube_modulus=m.body.modulus, rod_modulus=m.rod.modulus)
+
+
+def stepped_column_inputs(d: Design, load: float) -> dict:
+    """The ``stepped_column`` calc's SI inputs: tube and rod between the pins fully extended, with
+    the design's crookedness, under the compressive ``load`` (seed 000 §2.2.2)."""
+    c = d.cylinder
+    return dict(_beam_geometry(d), pin_length=c.pivot_length_max, rod_yield_strength=d.materials.rod.yield_strength,
+                load=load, initial_deflection=c.initial_deflection)
+
+
 def beam_sections(d: Design, x: Derived) -> list[SectionResult]:
     """The actuator as a stepped beam between its pins (seed 000 §2.2.2, §2.3.2):
     FE critical load and crookedness moment fully extended, lateral modes over the
@@ -196,21 +232,19 @@ def beam_sections(d: Design, x: Derived) -> list[SectionResult]:
     pivot lengths (min and max) and cylinder.rod_length, and tube_length or body_length."""
     import hydroservo.calcs.beam  # noqa: F401  (registers the calcs)
 
-    c, m = d.cylinder, d.materials
+    c = d.cylinder
     if c.pivot_length_min is None or c.pivot_length_max is None or c.rod_length is None:
         return []
     if c.tube_length is None and c.body_length is None:
         return []
     from hydroservo.analysis.derived import actuator_masses
 
-    tube_len, tube_mass, rod_mass = actuator_masses(d)
-    geom = dict(tube_length=tube_len, rod_length=c.rod_length, tube_outside_diameter=c.outside_diameter, bore=c.bore,
-                rod_outside_diameter=c.rod_diameter, rod_inside_diameter=c.rod_inside_diameter,
-                tube_modulus=m.body.modulus, rod_modulus=m.rod.modulus)
-    rod_load = d.load.max_rod_load if d.load.max_rod_load is not None else x.cap_area * d.supply.pressure
-    col = _section("column", "", "stepped_column", dict(
-        geom, pin_length=c.pivot_length_max, rod_yield_strength=m.rod.yield_strength, load=rod_load,
-        initial_deflection=c.initial_deflection))
+    _, tube_mass, rod_mass = actuator_masses(d)
+    geom = _beam_geometry(d)
+    rod_load = max_rod_load(d, x)
+    col = _section("column", "", "stepped_column", stepped_column_inputs(d, rod_load))
+    col.items.insert(0, Item("column.load", "compressive rod load between the pins (load.max_rod_load, else supply "
+                                            "pressure on the cap area)", rod_load, "N"))
     neutral = c.pivot_length_neutral if c.pivot_length_neutral is not None else 0.5 * (c.pivot_length_min + c.pivot_length_max)
     modes = _section("beam", "", "lateral_modes", dict(
         geom, pin_length_retracted=c.pivot_length_min, pin_length_neutral=neutral, pin_length_extended=c.pivot_length_max,
@@ -276,17 +310,21 @@ def bearing_sections(d: Design, x: Derived) -> list[SectionResult]:
     out = []
     v_max = valve_flow_at_max_velocity(d, x) / x.cap_area
     for i, (name, b) in enumerate(d.bearings.items()):
-        drop = d.supply.pressure - d.supply.return_pressure
-        dp1 = b.pressure_drop_1 if b.pressure_drop_1 is not None else drop
-        dp2 = (b.pressure_drop_2 if b.pressure_drop_2 is not None else drop) if b.arrangement == "double" else None
-        mu = x.fluid.dynamic_viscosity_at(b.temperature) if b.temperature is not None else x.fluid.dynamic_viscosity
+        dp1, dp2 = bearing_pressure_drops(d, b)
+        mu, nu = film_viscosity(x, b)
         sec = _section(f"bearing:{name}", f"Hydrostatic bearing '{name}' (seed 000 §3)", "conical_bearing", dict(
             arrangement=b.arrangement, diameter=b.diameter, length=b.length, clearance=b.clearance, taper=b.taper,
             viscosity=mu, pressure_drop_1=dp1, pressure_drop_2=dp2, eccentricity_ratio=b.eccentricity_ratio,
             axial_speed=b.axial_speed if b.axial_speed is not None else v_max,
             drain_pressure=d.supply.return_pressure + P_ATM),
             prefix=None if i == 0 else f"bearing_{name}")
-        sec.items.insert(0, Item(sec.items[0].name.split(".")[0] + ".viscosity", "film viscosity", mu, "Pa*s"))
+        grp = sec.items[0].name.split(".")[0]
+        film = [Item(f"{grp}.viscosity", "film viscosity", mu, "Pa*s"),
+                Item(f"{grp}.kinematic_viscosity", "film kinematic viscosity", nu, "m**2/s"),
+                Item(f"{grp}.pressure_drop_1", "pressure drop across the (first) land", dp1, "Pa")]
+        if dp2 is not None:
+            film.append(Item(f"{grp}.pressure_drop_2", "pressure drop across the second land", dp2, "Pa"))
+        sec.items[:0] = film
         out.append(sec)
     return out
 
@@ -555,7 +593,7 @@ def analyse(design: Design) -> Analysis:
 
 def _analyse(design: Design) -> Analysis:
     x = derive(design)
-    a = Analysis(design.title, design.source)
+    a = Analysis(design.title, design.source, derived=x)
     a.sections.append(design_data_section(design))
     a.sections.append(fluid_section(design, x))
     a.sections.extend(structure_sections(design, x))

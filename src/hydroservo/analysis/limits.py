@@ -13,19 +13,20 @@ _CACHE: dict[str, dict[str, dict]] = {}
 _CACHE_SIZE = 8
 
 
-def structural_limits(design) -> dict[str, dict]:
+def structural_limits(design, derived=None) -> dict[str, dict]:
     """:func:`compute_structural_limits`, remembered for the last few designs (a copy each call)."""
     key = design.model_dump_json()
     if key not in _CACHE:
         if len(_CACHE) >= _CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[key] = compute_structural_limits(design)
+        _CACHE[key] = compute_structural_limits(design, derived)
     return copy.deepcopy(_CACHE[key])
 
 
-def compute_structural_limits(design) -> dict[str, dict]:
+def compute_structural_limits(design, derived=None) -> dict[str, dict]:
     """The actuator's structural limits from the foundation calculations (seed 000 §2.2),
-    each ``{"value", "unit", "label", "source"}``:
+    each ``{"value", "unit", "label", "source"}`` (``derived``: the design's
+    :class:`~hydroservo.analysis.derived.Derived` where the caller holds it, else derived here):
 
     * ``rod_allowable_load``: ``rod.allowable_load`` of the ``rod_buckling`` calc, the
       largest compressive rod load meeting the required safety factor (Table 2.1: 4:1) on
@@ -43,7 +44,7 @@ def compute_structural_limits(design) -> dict[str, dict]:
     from hydroservo.analysis.derived import derive
     from hydroservo.analysis.design_calc import beam_sections, structure_sections
 
-    x = derive(design)
+    x = derived if derived is not None else derive(design)
     q = {}
     for sec in structure_sections(design, x) + beam_sections(design, x):
         for it in sec.items:

@@ -8,7 +8,7 @@ from __future__ import annotations
 from hydroservo.analysis.derived import Derived
 from hydroservo.calcs import bearings as _bearings  # noqa: F401  (registers conical_bearing)
 from hydroservo.calcs import lookup
-from hydroservo.design.schema import Design
+from hydroservo.design.schema import Bearing, Design
 
 #: Pressure-compensated pump: its flow falls to zero over the top 3 % of the compensator
 #: setting (the setting is the supply pressure), so delivering Q it holds p_s (1 - 0.03 Q/Q_pump).
@@ -17,6 +17,27 @@ PUMP_BAND_FRACTION = 0.03
 #: Servovalve null leakage as a fraction of rated flow when ``servovalve.null_leakage`` is
 #: absent: 0.5 %, the order of a new two-stage servovalve's internal leakage at null.
 NULL_LEAKAGE_FRACTION = 0.005
+
+
+def bearing_pressure_drops(design: Design, bearing: Bearing) -> tuple[float, float | None]:
+    """Pressure drops across the lands of a hydrostatic bearing (seed 000 §3), Pa: the design's
+    ``pressure_drop_1`` / ``pressure_drop_2``, else supply less return (the design file's default);
+    the second is None for a single bearing."""
+    drop = design.supply.pressure - design.supply.return_pressure
+    dp1 = bearing.pressure_drop_1 if bearing.pressure_drop_1 is not None else drop
+    if bearing.arrangement != "double":
+        return dp1, None
+    return dp1, bearing.pressure_drop_2 if bearing.pressure_drop_2 is not None else drop
+
+
+def film_viscosity(x: Derived, bearing: Bearing) -> tuple[float, float]:
+    """Dynamic (Pa s) and kinematic (m^2/s) viscosity of the oil film of ``bearing``: the fluid at
+    the bearing's own ``temperature`` (the fluid's Walther law, ASTM D341), else at the operating
+    temperature (seed 000 Table 3.2)."""
+    fl = x.fluid
+    if bearing.temperature is None:
+        return fl.dynamic_viscosity, fl.kinematic_viscosity
+    return fl.dynamic_viscosity_at(bearing.temperature), fl.kinematic_viscosity_at(bearing.temperature)
 
 
 def bearing_terms(design: Design, x: Derived) -> tuple[float, float, float, float]:
@@ -29,11 +50,9 @@ def bearing_terms(design: Design, x: Derived) -> tuple[float, float, float, floa
     end) drain the rod chamber."""
     spec = lookup.get("conical_bearing")
     b_total = leak_cap = leak_rod = leak_int = 0.0
-    drop = design.supply.pressure - design.supply.return_pressure
     for name, b in design.bearings.items():
-        dp1 = b.pressure_drop_1 if b.pressure_drop_1 is not None else drop
-        dp2 = (b.pressure_drop_2 if b.pressure_drop_2 is not None else drop) if b.arrangement == "double" else None
-        mu = x.fluid.dynamic_viscosity_at(b.temperature) if b.temperature is not None else x.fluid.dynamic_viscosity
+        dp1, dp2 = bearing_pressure_drops(design, b)
+        mu, _ = film_viscosity(x, b)
         out = spec.run_si(arrangement=b.arrangement, diameter=b.diameter, length=b.length, clearance=b.clearance,
                           taper=b.taper, viscosity=mu, pressure_drop_1=dp1, pressure_drop_2=dp2,
                           eccentricity_ratio=b.eccentricity_ratio, axial_speed=0.0)

@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from hydroservo.analysis.derived import Derived
+
 
 @dataclass
 class Item:
@@ -14,6 +16,9 @@ class Item:
     value: Any  # SI float, list of SI floats, or text
     unit: str  # SI unit; "" dimensionless; "text"
     us: str | None = None
+    #: a curve (list of SI floats versus another item's list) for the figures and the JSON;
+    #: the tables of ``calc`` and the report leave it out
+    curve: bool = False
 
 
 @dataclass
@@ -58,6 +63,9 @@ class Analysis:
     sections: list[SectionResult] = field(default_factory=list)
     requirements: list[RequirementCheck] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    #: the areas, masses and fluid state the calculation used (:func:`~hydroservo.analysis.derived.derive`
+    #: of the design, once): the simulations and the report of the same design take them from here
+    derived: Derived | None = None
 
     @property
     def quantities(self) -> dict[str, Item]:

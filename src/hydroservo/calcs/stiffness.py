@@ -31,6 +31,15 @@ from hydroservo.fluids.bulk_modulus import structural_effective_bulk_modulus
 
 TWO_PI = 2.0 * math.pi
 
+#: Positions in the ``oil_column`` curves over the stroke.  k(x) is convex with a broad minimum
+#: and rises as 1/x toward an end whose chamber has no line volume; a straight line between
+#: positions h apart departs from a term beta A^2 / V by about (A h / V)^2 / 4 of it.  241
+#: positions keep the plotted line within 0.1 % of k wherever k is below 6.3 times its least
+#: value (the report's stiffness axis) for the Series 500 (seed 000 §2.3.4: no cap-end line
+#: volume), and the line read at the least-stiffness position within 1e-5 of the closed-form
+#: minimum (:func:`min_stiffness_position`); 27 positions leave 9 % and 1e-3.
+OIL_COLUMN_CURVE_POINTS = 241
+
 
 def _out(x: Any) -> Any:
     a = np.asarray(x, dtype=float)
@@ -150,7 +159,7 @@ def blocked_port_frequency(position: Any, bulk_modulus: float, cap_area: float, 
         Q("jack_weight_retracted", "N", default=None, doc="weight at full retraction (neutral weight if omitted)"),
         Q("neutral_position", "m", default=None, doc="neutral piston position from the cap end (mid-stroke if omitted)"),
         Q("gravity", "m/s**2", default=units.G_N, doc="g, to turn jack weights into masses"),
-        I("curve_points", default=27, doc="number of positions in the curves versus stroke"),
+        I("curve_points", default=OIL_COLUMN_CURVE_POINTS, doc="number of positions in the curves versus stroke"),
     ],
     outputs=[
         O("oil_column.stiffness_mid_stroke", "N/m", doc="both chambers at mid-stroke, lines neglected (seed eq. 2.29)"),

@@ -64,6 +64,8 @@ def render_analysis(console: Console, result, system: str) -> None:
         t.add_column("value", justify="right")
         t.add_column("name", style="dim")
         for item in section.items:
+            if item.curve:  # a curve versus another list: in --json and the report's figures
+                continue
             t.add_row(escape(item.label), escape(_fmt(item.value, item.unit, item.us, system)), item.name)
         console.print(t)
     if result.requirements:

@@ -20,9 +20,10 @@ from hydroservo.linear.linearize import linearize
 from hydroservo.simulation.channel import Channel
 
 
-def natural_frequency_curve(design: Design, n: int = 27, margin: float = 0.02) -> dict:
-    """Curves over the stroke (positions from ``margin`` to ``1 - margin`` of the stroke)."""
-    ch = Channel.from_design(design)
+def natural_frequency_curve(design: Design, n: int = 27, margin: float = 0.02, channel: Channel | None = None) -> dict:
+    """Curves over the stroke (positions from ``margin`` to ``1 - margin`` of the stroke).  ``channel``:
+    the design's channel where the caller holds one (it is read, not changed)."""
+    ch = channel if channel is not None else Channel.from_design(design)
     d = ch.derived
     c = design.cylinder
     stroke = c.stroke

@@ -94,7 +94,6 @@ def build_report(design, outdir: str | Path, units: str = "both", *, design_path
     import time
 
     from hydroservo.analysis import analyse
-    from hydroservo.analysis.derived import derive
     from hydroservo.design import load_design
 
     if units not in UNIT_SYSTEMS:
@@ -118,7 +117,7 @@ def build_report(design, outdir: str | Path, units: str = "both", *, design_path
     from hydroservo.simulation.requirements import add_cushion_requirements
 
     runaways = add_cushion_requirements(design, a)  # seed 000 §4.0, judged by simulation
-    ctx = S.Context(design, a, derive(design), units, Path(design_path) if design_path else None)
+    ctx = S.Context(design, a, units, Path(design_path) if design_path else None)
     ctx.results.setdefault("simulation", {})["cushion_runaway"] = runaways
     done("analysis", t0)
     built: dict[str, S.Section] = {}

@@ -175,8 +175,10 @@ class Channel:
     notes: list[str] = field(default_factory=list)
 
     @classmethod
-    def from_design(cls, design: Design) -> "Channel":
-        x = derive(design)
+    def from_design(cls, design: Design, derived: Derived | None = None) -> "Channel":
+        """The channel of ``design``; ``derived``: its areas, mass and fluid state where the caller
+        holds them (the design's analysis, ``Analysis.derived``), else derived here."""
+        x = derived if derived is not None else derive(design)
         p = np.zeros(L.N_PARAMS)
         notes: list[str] = []
         c, sv, ld, sup = design.cylinder, design.servovalve, design.load, design.supply

@@ -77,12 +77,13 @@ def rod_load(mass: float, acceleration: np.ndarray, force_load: np.ndarray) -> n
 
 
 def assess(design, contacts: list[dict], peak_pressure: float, design_pressure: float,
-           rod_compression: float, rod_tension: float) -> tuple[dict, list[str]]:
+           rod_compression: float, rod_tension: float, derived=None) -> tuple[dict, list[str]]:
     """Margins against the structure (``margin_*`` = allowable / peak; below 1 the structure is
     overloaded) and the warnings a user must see: every hard-stop impact, and every rod load or
     pressure beyond its allowable.  The limits are computed only when a stop was reached, the
     pressure exceeded the design pressure; the rod load is always compared with the design's
-    ``load.max_rod_load`` where it has one."""
+    ``load.max_rod_load`` where it has one.  ``derived``: the design's areas and fluid state
+    (the channel's), for the limits' calculation."""
     metrics: dict = {}
     warnings: list[str] = []
     for c in contacts:
@@ -99,7 +100,7 @@ def assess(design, contacts: list[dict], peak_pressure: float, design_pressure: 
         return metrics, warnings
     from hydroservo.analysis.limits import structural_limits
 
-    lim = structural_limits(design)
+    lim = structural_limits(design, derived)
     for name, peak, key in (("compression", rod_compression, "rod_allowable_load"),
                             ("tension", rod_tension, "rod_tensile_allowable_load")):
         if key not in lim or not peak > 0.0:

@@ -21,19 +21,22 @@ switch that cuts the valve (§4.0) would bring down.
 
 from __future__ import annotations
 
+from hydroservo.analysis.derived import Derived
 from hydroservo.analysis.result import Analysis, RequirementCheck
 from hydroservo.design.schema import Design
 from hydroservo.units import format_quantity
 
 
-def cushion_runaway(design: Design, end: str):
+def cushion_runaway(design: Design, end: str, derived: Derived | None = None):
     """The seed's cushion runaway into ``end``: the simulation result of ``cushion-drop`` with
-    ``drive = hardover`` (None when the end has no cushion profile)."""
+    ``drive = hardover`` (None when the end has no cushion profile).  ``derived``: the design's
+    areas, mass and fluid state where the caller holds them."""
     from hydroservo.simulation.scenarios import simulate
 
     if getattr(design.cushions, end) is None:
         return None
-    return simulate(design, "cushion-drop", {"end": end, "drive": "hardover", "orientation": _orientation(design)})
+    return simulate(design, "cushion-drop", {"end": end, "drive": "hardover", "orientation": _orientation(design)},
+                    derived=derived)
 
 
 def _orientation(design: Design) -> str:
@@ -41,26 +44,27 @@ def _orientation(design: Design) -> str:
 
 
 def add_cushion_requirements(design: Design, analysis: Analysis) -> dict:
-    """Append the cushion-runaway checks (and a warning per failure) to ``analysis``; returns the
-    runaway metrics per end (for the report)."""
+    """Append the cushion-runaway checks (and a warning per failure) to ``analysis`` (the design's,
+    whose ``derived`` the runs take); returns the runaway metrics per end (for the report)."""
     from hydroservo.analysis.limits import structural_limits
     from hydroservo.simulation.channel import Channel
     from hydroservo.simulation.run import SimulationError
 
     results = {}
     lim = None
-    ch = Channel.from_design(design)
+    x = analysis.derived
+    ch = Channel.from_design(design, x)
     for end in ("cap", "rod"):
         if getattr(design.cushions, end) is None or ch.get(f"n_seg_{end}") == 0:
             continue
         try:
-            r = cushion_runaway(design, end)
+            r = cushion_runaway(design, end, x)
         except SimulationError as exc:
             analysis.warnings.append(f"{end}-end cushion runaway simulation failed: {exc}")
             continue
         m = r.metrics
         results[end] = dict(m)
-        lim = lim or structural_limits(design)
+        lim = lim or structural_limits(design, x)
         label = f"runaway into the {end}-end cushion (simulated, seed 000 §4.0)"
         key, load, kind = (("rod_allowable_load", m["peak_rod_compression"], "compression") if end == "cap"
                            else ("rod_tensile_allowable_load", m["peak_rod_tension"], "tension"))

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from hydroservo import units
+from hydroservo.analysis.derived import Derived
 from hydroservo.calcs.registry import Param, Q, T
 from hydroservo.design.schema import Design
 from hydroservo.errors import InputError, did_you_mean
@@ -110,7 +111,7 @@ def _judge_end_stops(r: SimulationResult, ch: Channel) -> None:
     r.metrics["peak_rod_tension"] = float(max(-np.min(f_rod), 0.0))
     margins, warnings = end_stops.assess(ch.design, contacts, r.metrics["peak_chamber_pressure"],
                                          ch.derived.design_pressure, r.metrics["peak_rod_compression"],
-                                         r.metrics["peak_rod_tension"])
+                                         r.metrics["peak_rod_tension"], derived=ch.derived)
     r.metrics |= margins
     r.warnings.extend(warnings)
 
@@ -579,18 +580,20 @@ def _steady_moving(ch: Channel, y0: np.ndarray) -> np.ndarray:
 
 
 def simulate(design: Design, name: str, params: dict[str, Any] | None = None, *, duration: float | None = None,
-             rtol: float = 1e-6, bookkeeping: bool = False, method: str = "rodas5p") -> SimulationResult:
+             rtol: float = 1e-6, bookkeeping: bool = False, method: str = "rodas5p",
+             derived: Derived | None = None) -> SimulationResult:
     """Run scenario ``name`` on ``design`` with quantity-string ``params``.
 
     ``bookkeeping`` also integrates the oil mass entering and leaving the actuator
     (states m_in, m_out) for a conservation check.  ``method``: the solver's method
-    (:data:`hydroservo.simulation.solver.METHODS`)."""
+    (:data:`hydroservo.simulation.solver.METHODS`).  ``derived``: the design's areas, mass
+    and fluid state where the caller holds them (:meth:`Channel.from_design`)."""
     if name not in SCENARIOS:
         raise InputError("scenario", name, f"is not a scenario{did_you_mean(name, SCENARIOS)} "
                                            f"(scenarios: {', '.join(SCENARIOS)})")
     sc = SCENARIOS[name]
     args = sc.convert(params or {})
-    ch = Channel.from_design(design)
+    ch = Channel.from_design(design, derived)
     t_end = duration if duration is not None else sc.duration(args)
     if not (t_end > 0 and math.isfinite(t_end)):
         raise InputError("duration", t_end, "must be a positive time")

@@ -32,13 +32,17 @@ class Section:
 class Context:
     design: Design
     analysis: Analysis
-    derived: Derived
     system: str  # si | us | both
     design_path: Path | None = None
     results: dict = field(default_factory=dict)  # extra machine-readable results (SI)
     warnings: list[str] = field(default_factory=list)  # report-level warnings (a failed simulation, ...)
     used_sections: set = field(default_factory=set)
     _channel: Any = None
+
+    @property
+    def derived(self) -> Derived:
+        """The areas, masses and fluid state the analysis used (derived once, with it)."""
+        return self.analysis.derived
 
     @property
     def q(self) -> dict:
@@ -64,7 +68,7 @@ class Context:
         if self._channel is None:
             from hydroservo.simulation.channel import Channel
 
-            self._channel = Channel.from_design(self.design)
+            self._channel = Channel.from_design(self.design, self.derived)
         return self._channel
 
 
@@ -89,7 +93,8 @@ def fmt(value, unit: str, us: str | None, system: str) -> str:
 
 def items_table(ctx: Context, sec: SectionResult, caption: str | None = None) -> Raw:
     ctx.used_sections.add(sec.key)
-    rows = [(it.label, fmt(it.value, it.unit, it.us, ctx.system), Raw(f"<code>{esc(it.name)}</code>")) for it in sec.items]
+    rows = [(it.label, fmt(it.value, it.unit, it.us, ctx.system), Raw(f"<code>{esc(it.name)}</code>"))
+            for it in sec.items if not it.curve]  # a curve is drawn in its figure
     return join([table(["quantity", "value", "name"], rows, caption=caption or sec.title, numeric=(1,)),
                  tag("p", f"Source: {sec.source}", class_="source")])
 

@@ -35,18 +35,11 @@ def bearings_section(ctx: Context) -> Section:
     return s
 
 
-def _drops(ctx: Context, b) -> tuple[float, float | None]:
-    drop = ctx.design.supply.pressure - ctx.design.supply.return_pressure
-    dp1 = b.pressure_drop_1 if b.pressure_drop_1 is not None else drop
-    dp2 = (b.pressure_drop_2 if b.pressure_drop_2 is not None else drop) if b.arrangement == "double" else None
-    return dp1, dp2
-
-
 def fig_bearing_leakage(ctx: Context, name: str, b, vals: dict) -> F.Figure:
     from hydroservo.calcs.bearings import leakage_curves
 
     mu = vals["viscosity"]
-    dp1, dp2 = _drops(ctx, b)
+    dp1, dp2 = vals["pressure_drop_1"], vals.get("pressure_drop_2")  # the drops the analysis took
     full = ctx.design.supply.pressure - ctx.design.supply.return_pressure
     family = sorted({*(float(f) * full for f in (0.25, 0.5, 0.75, 1.0)), dp1, *([dp2] if dp2 else [])})
     E = np.linspace(0.0, 0.95, 96)
@@ -146,8 +139,9 @@ def fig_viscosity(ctx: Context) -> F.Figure | None:
     F.mark(ax, Td(fl.temperature), N(fl.kinematic_viscosity), label="design: operating temperature")
     pts = [_pt("operating", temperature=(fl.temperature, "K"), kinematic_viscosity=(fl.kinematic_viscosity, "m**2/s"))]
     for name, b in d.bearings.items():
-        if b.temperature is not None:
-            nub = float(walther_kinematic_viscosity(b.temperature, fl.walther_a, fl.walther_b))
+        sec = ctx.sec(f"bearing:{name}")
+        if b.temperature is not None and sec is not None:
+            nub = _bearing_values(sec)["kinematic_viscosity"]  # the analysis' film viscosity
             ax.semilogy(Td(b.temperature), N(nub), "D", ms=6, mfc="#ff9896", mec="black", label=f"bearing '{name}' film")
             pts.append(_pt(f"bearing {name}", temperature=(b.temperature, "K"), kinematic_viscosity=(nub, "m**2/s")))
     F.plain_log(ax, "y")

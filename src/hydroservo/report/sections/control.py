@@ -152,7 +152,7 @@ def fig_step(ctx: Context, lm, bw: dict) -> F.Figure:
     dur = float(np.clip(0.05 + 12.0 / (2 * math.pi * fb), 0.2, 10.0))
     r = None
     try:
-        r = simulate(d, "step", {"rate": f"{max(200.0, 1000.0 / dur):.0f} Hz"}, duration=dur)
+        r = simulate(d, "step", {"rate": f"{max(200.0, 1000.0 / dur):.0f} Hz"}, duration=dur, derived=ctx.derived)
     except HydroservoError as exc:
         msg = f"step-response simulation failed: {exc}"
         ctx.warnings.append(msg)

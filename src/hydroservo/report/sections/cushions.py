@@ -37,7 +37,7 @@ def cushions_section(ctx: Context) -> Section:
         if cu.moving_weight is not None:
             params["load"] = f"{cu.moving_weight / ctx.derived.gravity!r} kg"  # the analysis' mass W/g
         try:
-            r = simulate(d, "cushion-drop", params)
+            r = simulate(d, "cushion-drop", params, derived=ctx.derived)
         except HydroservoError as exc:
             msg = f"{end}-end cushion-drop simulation failed: {exc}"
             s.blocks.append(note(msg))

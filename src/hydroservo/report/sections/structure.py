@@ -106,6 +106,7 @@ def fig_soderberg(ctx: Context) -> F.Figure:
 
 def fig_cylinder_stress(ctx: Context) -> F.Figure:
     from hydroservo import calcs
+    from hydroservo.analysis.design_calc import cylinder_body_inputs
 
     d, x, v = ctx.design, ctx.derived, ctx.v
     c, m = d.cylinder, d.materials.body
@@ -115,9 +116,7 @@ def fig_cylinder_stress(ctx: Context) -> F.Figure:
     keys = ("hoop_stress", "barlow_stress", "bending_stress", "combined_stress", "von_mises_stress")
     curves = {k: [] for k in keys}
     for p in ps:  # the registered calc itself, at each pressure, with the analysis' inputs
-        out = spec.run_si(pressure=float(p), outside_diameter=c.outside_diameter, bore=c.bore,
-                          initial_deflection=c.initial_deflection, yield_strength=m.yield_strength,
-                          axial_load=float(p) * x.bore_area)
+        out = spec.run_si(**cylinder_body_inputs(d, x, float(p)))
         for k in keys:
             curves[k].append(out[f"cylinder.{k}"])
     P, S = ctx.disp("Pa"), ctx.disp("Pa")

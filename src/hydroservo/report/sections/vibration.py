@@ -21,7 +21,7 @@ def vibration_section(ctx: Context) -> Section:
     if ctx.v("oil_column.min_stiffness") is not None:
         s.blocks.append(fig_oil_stiffness(ctx))
     try:
-        curve = natural_frequency_curve(ctx.design, n=41)
+        curve = natural_frequency_curve(ctx.design, n=41, channel=ctx.channel)
     except HydroservoError as exc:
         s.warnings.append(f"natural frequency versus stroke not computed: {exc}")
         curve = None
@@ -108,25 +108,19 @@ def fig_stepped_column(ctx: Context) -> F.Figure:
     extended) versus the compressive load: the FE response of calcs.beam ``stepped_column`` (seed
     000 §2.2.2: kinked initial shape, its differential equations solved by finite elements) and
     the half-sine value 1 / (1 - P / P_cr), with the design's rod load marked."""
-    from hydroservo.analysis.derived import actuator_masses
     from hydroservo import calcs
+    from hydroservo.analysis.design_calc import stepped_column_inputs
 
     d, v = ctx.design, ctx.v
-    c, m = d.cylinder, d.materials
-    tube_len, _, _ = actuator_masses(d)
+    c = d.cylinder
     p_cr = v("column.elastic_critical_load")
-    # the load the column check uses (analysis.design_calc.beam_sections)
-    rod_load = d.load.max_rod_load if d.load.max_rod_load is not None else ctx.derived.cap_area * d.supply.pressure
-    e0 = c.initial_deflection or 0.0
+    rod_load = v("column.load")  # the load the analysis' column check takes
+    e0 = c.initial_deflection
     spec = calcs.get("stepped_column")
     loads = p_cr * np.linspace(0.02, 0.9, 30)
     amp, amp_sine = [], []
-    for P in loads:
-        out = spec.run_si(pin_length=c.pivot_length_max, tube_length=tube_len, rod_length=c.rod_length,
-                          tube_outside_diameter=c.outside_diameter, bore=c.bore, rod_outside_diameter=c.rod_diameter,
-                          rod_inside_diameter=c.rod_inside_diameter, tube_modulus=m.body.modulus,
-                          rod_modulus=m.rod.modulus, rod_yield_strength=m.rod.yield_strength, load=float(P),
-                          initial_deflection=e0)
+    for P in loads:  # the registered calc itself, at each load, with the analysis' inputs
+        out = spec.run_si(**stepped_column_inputs(d, float(P)))
         amp.append(out["column.amplification"])
         amp_sine.append(out["column.amplification_sine"])
     amp, amp_sine = np.array(amp), np.array(amp_sine)
@@ -165,15 +159,12 @@ def fig_stepped_column(ctx: Context) -> F.Figure:
 
 
 def fig_oil_stiffness(ctx: Context) -> F.Figure:
-    from hydroservo.calcs.stiffness import oil_column_stiffness
-
-    d, x, v = ctx.design, ctx.derived, ctx.v
+    """The ``oil_column`` calc's stiffness curve over the stroke, as the analysis computed it."""
+    d, v = ctx.design, ctx.v
     c = d.cylinder
-    v1, v2 = c.line_volume_cap + c.dead_volume_cap, c.line_volume_rod + c.dead_volume_rod
-    lo = 0.0 if v1 > 0 else 0.02 * c.stroke
-    hi = c.stroke if v2 > 0 else 0.98 * c.stroke
-    xs = np.linspace(lo, hi, 241)
-    k = oil_column_stiffness(xs, x.fluid.effective_bulk_modulus, x.cap_area, x.rod_end_area, c.stroke, v1, v2)
+    xs = np.asarray(v("oil_column.position_curve"), float)
+    k = np.asarray(v("oil_column.stiffness_curve"), float)
+    beta = v("fluid.effective_bulk_modulus")
     X, K = ctx.disp("m"), ctx.disp("N/m")
     fig, ax = F.new()
     ax = ax[0, 0]
@@ -189,7 +180,7 @@ def fig_oil_stiffness(ctx: Context) -> F.Figure:
     ser = [_series("oil stiffness", "position", "m", xs, stiffness=("N/m", k))]
     pts = [_pt("least stiffness", position=(v("oil_column.min_stiffness_position"), "m"), stiffness=(v("oil_column.min_stiffness"), "N/m"))]
     cap = (f"Oil-column stiffness k = β(A1²/V1 + A2²/V2) versus stroke (seed 000 eqs. 2.27-2.29) with the effective bulk "
-           f"modulus {fmt(x.fluid.effective_bulk_modulus, 'Pa', None, ctx.system)} and the line volumes of the design "
+           f"modulus {fmt(beta, 'Pa', None, ctx.system)} and the line volumes of the design "
            f"file; least stiffness {fmt(v('oil_column.min_stiffness'), 'N/m', None, ctx.system)} at "
            f"{fmt(v('oil_column.min_stiffness_position'), 'm', None, ctx.system)}.")
     return F.finish(fig, "fig-oil-stiffness", cap, ser, pts)

@@ -79,15 +79,15 @@ def test_chirp_case_is_the_specified_reference(quick_results):
     from hydroservo.simulation.channel_model import command
 
     t = np.linspace(0.0, st.t_end, 57)
-    cmd = np.array([command(ti, st.channel.p)[0] for ti in t])
+    cmd = np.array([command(ti, st.model.p)[0] for ti in t])
     np.testing.assert_allclose(cmd, 0.15 + 0.05 * np.sin(2 * np.pi * (0.5 + 0.5 * t) * t), atol=1e-12)
-    assert st.channel.get("cmd_type") == L.CMD_CHIRP
+    assert st.model.get("cmd_type") == L.CMD_CHIRP
 
 
 def test_series500_chirp_has_acceleration_feedforward():
     case = next(c for c in bench.CASES if c.name == "series500-chirp")
     st = bench._prepare(case, quick=True)
-    ch = st.channel
+    ch = st.model
     assert ch.get("kacc") == pytest.approx(2 * ch.get("valve_zeta") / ch.get("valve_wn"))
     assert ch.get("kacc") > 0
     assert ch.get("cmd_amplitude") == pytest.approx(0.1 * ch.get("stroke"))

@@ -76,6 +76,8 @@ def test_a_failed_integration_keeps_the_partial_result_and_exits_3(tmp_path, cap
     import pytest
 
     from hydroservo.cli.common import run_scenario
+    from hydroservo.platform.dynamics import PlatformSimulationError
+    from hydroservo.simulation.run import SimulationError
 
     class Partial:
         n_valid = 7
@@ -84,15 +86,42 @@ def test_a_failed_integration_keeps_the_partial_result_and_exits_3(tmp_path, cap
             Path(path).write_text("t\n")
             return path
 
-    class Failed(Exception):
-        result = Partial()
+    # a channel's failure and a platform's are both a RunError: the command handles them alike
+    for failure in (SimulationError, PlatformSimulationError):
+        def fails(*args, failure=failure, **kwargs):
+            raise failure("step size too small at t = 0.1 s", Partial())
 
-    def fails(*args, **kwargs):
-        raise Failed("step size too small at t = 0.1 s")
+        target = tmp_path / f"partial-{failure.__name__}.csv"
+        with pytest.raises(typer.Exit) as exc:
+            run_scenario("step", target, fails, 1, rtol=1e-6)
+        assert exc.value.exit_code == 3
+        assert target.read_text() == "t\n"
+    assert run_scenario("step", None, lambda x: x + 1, 1) == 2
 
-    target = tmp_path / "partial.csv"
-    with pytest.raises(typer.Exit) as exc:
-        run_scenario("step", Failed, target, fails, 1, rtol=1e-6)
-    assert exc.value.exit_code == 3
-    assert target.read_text() == "t\n"
-    assert run_scenario("step", Failed, None, lambda x: x + 1, 1) == 2
+
+def test_channel_and_platform_runs_share_one_scenario_type_and_one_result_base():
+    from hydroservo.platform.dynamics import PlatformResult, PlatformSimulationError
+    from hydroservo.platform.scenarios import PLATFORM_SCENARIOS
+    from hydroservo.simulation.result import RunError, RunResult
+    from hydroservo.simulation.run import SimulationError, SimulationResult
+    from hydroservo.simulation.scenario_base import Scenario
+    from hydroservo.simulation.scenarios import SCENARIOS
+
+    assert {type(s) for s in [*SCENARIOS.values(), *PLATFORM_SCENARIOS.values()]} == {Scenario}
+    assert {s.family for s in SCENARIOS.values()}.isdisjoint({s.family for s in PLATFORM_SCENARIOS.values()})
+    assert issubclass(SimulationResult, RunResult) and issubclass(PlatformResult, RunResult)
+    assert issubclass(SimulationError, RunError) and issubclass(PlatformSimulationError, RunError)
+
+
+def test_a_scenario_name_registers_once():
+    import pytest
+
+    from hydroservo.simulation.scenario_base import registrar
+    from hydroservo.simulation.scenarios import CHANNEL
+
+    registry = {}
+    register = registrar(registry, CHANNEL)
+    register("probe", "a probe", [], duration=lambda a: 1.0, metrics=lambda r, s, a: {})(lambda ch, a, o: None)
+    assert registry["probe"].family is CHANNEL and registry["probe"].units == {}
+    with pytest.raises(RuntimeError, match="'probe' registered twice"):
+        register("probe", "again", [], duration=lambda a: 1.0, metrics=lambda r, s, a: {})(lambda ch, a, o: None)

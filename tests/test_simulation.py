@@ -111,22 +111,22 @@ def _prepared(design, name, params, duration, rtol=1e-6):
 
 def test_compiled_solver_matches_scipy_radau(s500):
     st = _prepared(s500, "step", {"start": "0.02 s", "amplitude": "1 in"}, 0.25)
-    ours = run_channel(st.channel, st.y0, st.t_end, st.t_eval, rtol=1e-8, tstops=st.tstops)
-    ref = solve_scipy(M.rhs, 0.0, st.t_end, st.y0, st.channel.p, t_eval=st.t_eval, method="Radau", rtol=1e-10,
-                      atol=tolerances(st.channel, 1e-10), jac=M.jac, tstops=st.tstops)
+    ours = run_channel(st.model, st.y0, st.t_end, st.t_eval, rtol=1e-8, tstops=st.tstops)
+    ref = solve_scipy(M.rhs, 0.0, st.t_end, st.y0, st.model.p, t_eval=st.t_eval, method="Radau", rtol=1e-10,
+                      atol=tolerances(st.model, 1e-10), jac=M.jac, tstops=st.tstops)
     assert ref.success
     x_err = np.max(np.abs(ours.column("x") - ref.y[:, L.Y_X]))
     p_err = np.max(np.abs(ours.column("p1") - ref.y[:, L.Y_P1]))
-    assert x_err < 1e-7 * st.channel.get("stroke") * 10
-    assert p_err < 1e-5 * st.channel.get("supply_pressure")
+    assert x_err < 1e-7 * st.model.get("stroke") * 10
+    assert p_err < 1e-5 * st.model.get("supply_pressure")
 
 
 def test_error_falls_with_tolerance(ind):
     st = _prepared(ind, "step", {"position": "0.1 m", "amplitude": "0.1 m", "start": "0.5 s"}, 1.5)
-    ref = run_channel(st.channel, st.y0, st.t_end, st.t_eval, rtol=1e-11, tstops=st.tstops)
+    ref = run_channel(st.model, st.y0, st.t_end, st.t_eval, rtol=1e-11, tstops=st.tstops)
     errs = []
     for rtol in (1e-4, 1e-6, 1e-8):
-        r = run_channel(st.channel, st.y0, st.t_end, st.t_eval, rtol=rtol, tstops=st.tstops)
+        r = run_channel(st.model, st.y0, st.t_end, st.t_eval, rtol=rtol, tstops=st.tstops)
         errs.append(np.max(np.abs(r.column("x") - ref.column("x"))))
     assert errs[0] > errs[1] > errs[2]
     assert errs[1] < 1e-5  # the benchmark's accuracy target at rtol 1e-6
@@ -241,7 +241,7 @@ def test_every_scenario_runs_on_every_example(name, path):
 def test_failure_keeps_partial_result_and_says_when(s500):
     st = _prepared(s500, "step", {}, 1.0)
     with pytest.raises(SimulationError) as e:
-        run_channel(st.channel, st.y0, st.t_end, st.t_eval, rtol=1e-6, tstops=st.tstops, max_steps=40)
+        run_channel(st.model, st.y0, st.t_end, st.t_eval, rtol=1e-6, tstops=st.tstops, max_steps=40)
     msg = str(e.value)
     assert "simulation failed at t =" in msg and "Likely cause" in msg and "State there" in msg
     part = e.value.result

@@ -174,13 +174,13 @@ def _prepare(case: BenchCase, quick: bool = False, channel: Channel | None = Non
     duration = case.quick_duration if quick and case.quick_duration else case.duration
     st = sc.prepare(ch, sc.convert(params), {"duration": duration, "rtol": case.rtol})
     if case.adjust is not None:
-        case.adjust(st.channel, st)
+        case.adjust(st.model, st)
     return st
 
 
 def _solve_setup(st, rtol: float, max_steps: int = 2_000_000, method: str = "rodas5p"):
     """``solve()`` on a prepared channel exactly as :func:`run_channel` calls it; (result, wall, active, p, tstops)."""
-    return solve_channel(st.channel, st.y0, st.t_end, st.t_eval, rtol=rtol, tstops=st.tstops, max_steps=max_steps,
+    return solve_channel(st.model, st.y0, st.t_end, st.t_eval, rtol=rtol, tstops=st.tstops, max_steps=max_steps,
                          method=method)
 
 
@@ -303,14 +303,14 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
 
         timed["lsoda"] = scipy_timed(lambda: solve_scipy(
             M.rhs, 0.0, t_end, st.y0[active], p, t_eval=st.t_eval, method="LSODA", rtol=case.rtol,
-            atol=tolerances(st.channel, case.rtol)[active], tstops=tstops))
+            atol=tolerances(st.model, case.rtol)[active], tstops=tstops))
     best = best_of_interleaved(timed, repeats)  # the solvers take turns: see ROUNDS
     (res, wall), (res_b, wall_b) = best["rodas5p"], best["bdf"]
     out = {"name": case.name, "doc": case.doc, "design": case.design, "scenario": case.scenario, "rtol": case.rtol,
            "quick": quick, "states": len(active), "output_times": int(st.t_eval.size)}
     out |= solver_metrics(res, wall, t_end)
     # the same run through run_channel (what `hydroservo simulate` does) must agree exactly
-    r = run_channel(st.channel, st.y0, t_end, st.t_eval, rtol=case.rtol, tstops=st.tstops, scenario=case.name)
+    r = run_channel(st.model, st.y0, t_end, st.t_eval, rtol=case.rtol, tstops=st.tstops, scenario=case.name)
     ix = list(active).index(L.Y_X)
     x = res.y[:, ix]
     if r.stats["steps"] != res.n_steps or not np.array_equal(r.column("x"), x):
@@ -337,7 +337,7 @@ def run_case(case: BenchCase, repeats: int = 5, reference: bool = True, lsoda: b
                 for k in range(1, 5):
                     rt = case.rtol * 10.0**-k
                     lk = solve_scipy(M.rhs, 0.0, t_end, st.y0[active], p, t_eval=st.t_eval, method="LSODA", rtol=rt,
-                                     atol=tolerances(st.channel, rt)[active], tstops=tstops)
+                                     atol=tolerances(st.model, rt)[active], tstops=tstops)
                     err_k = float(np.max(np.abs(lk.y[:, ix] - xr)))
                     if lk.success and err_k <= out["max_error"]:
                         out["lsoda_equal_accuracy_rtol"] = rt

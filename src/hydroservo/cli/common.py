@@ -82,18 +82,22 @@ def parse_duration(duration: str | None) -> float | None:
     return u.parse(duration, "s", "--duration") if duration is not None else None
 
 
-def run_scenario(scenario: str, failure: type[Exception], out_path, simulate, *args, **kwargs):
-    """``simulate(*args, **kwargs)`` under a status line; its ``failure`` (an integration that
-    failed) ends the command, keeping what was computed (:func:`simulation_failed`)."""
+def run_scenario(scenario: str, out_path, simulate, *args, **kwargs):
+    """``simulate(*args, **kwargs)`` under a status line; an integration that failed (a
+    :class:`~hydroservo.simulation.result.RunError`, of a channel or a platform run) ends the
+    command, keeping what was computed (:func:`simulation_failed`)."""
+    from hydroservo.simulation.result import RunError
+
     try:
         with err.status(f"simulating {scenario} ...", spinner="dots"):
             return simulate(*args, **kwargs)
-    except failure as exc:
+    except RunError as exc:
         simulation_failed(exc, out_path)
 
 
 def write_result(r, out_path) -> str | None:
-    """``r.write(out_path)`` when ``--out`` was given; the path written, else None."""
+    """``r.write(out_path)`` (a :class:`~hydroservo.simulation.result.RunResult`) when ``--out``
+    was given; the path written, else None."""
     if out_path is None:
         return None
     with writing("--out", out_path):
@@ -132,11 +136,18 @@ def print_metrics(title: str, metrics: dict, units_of: dict) -> None:
     out.print(t)
 
 
-def print_run_notes(notes, written: str | None, plot: Path | None, warnings=()) -> None:
-    """The notes and warnings of a simulation, then where its time histories and its figure went."""
-    for note in notes:
+def print_run(title: str, r, units_of: dict, written: str | None, plot: Path | None, solver_line: bool = False) -> None:
+    """A run's result (:class:`~hydroservo.simulation.result.RunResult`): the table of its
+    metrics (:func:`print_metrics`), with ``solver_line`` the solver's steps, states, wall time
+    and real-time factor, then its notes and warnings and where its time histories and its
+    figure went."""
+    print_metrics(title, r.metrics, units_of)
+    if solver_line:
+        out.print(f"{r.stats['steps']} steps, {r.stats['states']} states, {r.wall_time * 1e3:.1f} ms in the solver "
+                  f"({r.simulated_time / r.wall_time:.0f}x real time)")
+    for note in r.notes:
         out.print(f"[dim]note: {escape(note)}[/]")
-    for w in warnings:
+    for w in r.warnings:
         err.print(f"[yellow]warning:[/] {escape(w)}", highlight=False)
     if written:
         out.print(f"time histories: {written}")

@@ -27,8 +27,7 @@ from hydroservo.cli.common import (
     parse_duration,
     parse_sets,
     print_json,
-    print_metrics,
-    print_run_notes,
+    print_run,
     run_scenario,
     titled_table,
     write_result,
@@ -49,14 +48,13 @@ def platform_simulate(
     as_json: MetricsJsonOption = False,
 ):
     """Simulate the coupled platform: rigid payload and six servo-actuator channels in one system."""
-    from hydroservo.platform.dynamics import PlatformSimulationError
     from hydroservo.platform.geometry import load_platform
     from hydroservo.platform.scenarios import metric_units, simulate_platform
 
     p = load_platform(platform_file)
     dur = parse_duration(duration)
-    r = run_scenario(scenario, PlatformSimulationError, out_path,
-                     simulate_platform, p, scenario, parse_sets(sets), duration=dur, rtol=rtol, method=method)
+    r = run_scenario(scenario, out_path, simulate_platform, p, scenario, parse_sets(sets), duration=dur, rtol=rtol,
+                     method=method)
     written = write_result(r, out_path)
     if plot is not None:
         from hydroservo.platform.faults import FAULT_SCENARIOS, plot_fault_result
@@ -67,10 +65,7 @@ def platform_simulate(
     if as_json:
         print_json({"scenario": scenario, "metrics": r.metrics, "stats": r.stats, "output": written, "notes": r.notes})
         return
-    print_metrics(f"{escape(p.title)}: scenario {scenario}", r.metrics, metric_units())
-    out.print(f"{r.stats['steps']} steps, {r.stats['states']} states, {r.stats['wall_time'] * 1e3:.1f} ms in the solver "
-              f"({r.t[r.n_valid - 1] / r.stats['wall_time']:.0f}x real time)")
-    print_run_notes(r.notes, written, plot)
+    print_run(f"{escape(p.title)}: scenario {scenario}", r, metric_units(), written, plot, solver_line=True)
 
 
 @handles_errors

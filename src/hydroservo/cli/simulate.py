@@ -24,7 +24,7 @@ from hydroservo.cli.common import (
     parse_sets,
     print_json,
     print_metrics,
-    print_run_notes,
+    print_run,
     run_scenario,
     write_result,
 )
@@ -65,7 +65,6 @@ def simulate(
 ):
     """Simulate one servo-actuator channel of DESIGN in a scenario."""
     from hydroservo.design import load_design
-    from hydroservo.simulation.run import SimulationError
     from hydroservo.simulation.scenarios import simulate as simulate_channel
 
     d = load_design(design)
@@ -73,8 +72,8 @@ def simulate(
     if scenario == "valve-steps":  # the seed 002 direct-drive servovalve model, not the channel
         _valve_steps(d, parse_sets(sets), as_json)
         return
-    r = run_scenario(scenario, SimulationError, out_path,
-                     simulate_channel, d, scenario, parse_sets(sets), duration=dur, rtol=rtol, method=method)
+    r = run_scenario(scenario, out_path, simulate_channel, d, scenario, parse_sets(sets), duration=dur, rtol=rtol,
+                     method=method)
     written = write_result(r, out_path)
     if plot is not None:
         from hydroservo.simulation.plots import plot_result
@@ -86,8 +85,7 @@ def simulate(
         return
     from hydroservo.simulation.run import METRIC_UNITS
 
-    print_metrics(f"{d.title}: scenario {scenario}", r.metrics, METRIC_UNITS)
-    print_run_notes(r.notes, written, plot, warnings=r.warnings)
+    print_run(f"{d.title}: scenario {scenario}", r, METRIC_UNITS, written, plot)
 
 
 @handles_errors

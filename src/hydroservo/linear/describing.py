@@ -49,7 +49,7 @@ def simulated_response(design: Design, frequencies, amplitude: float | None = No
         st = sc.prepare(ch, args, {"duration": (periods + settle) / f, "rtol": rtol})
         rate = 400.0 * f
         t_eval = np.linspace(0.0, st.t_end, int(st.t_end * rate) + 1)
-        r = run_channel(st.channel, st.y0, st.t_end, t_eval, rtol=rtol)
+        r = run_channel(st.model, st.y0, st.t_end, t_eval, rtol=rtol)
         t = r.column("t")
         y = {"position": r.column("x"), "velocity": r.column("v"), "acceleration": r.column("acceleration")}[output]
         cy, dist = fundamental(t, y, f, periods)

@@ -21,13 +21,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hydroservo.errors import HydroservoError, InputError
+from hydroservo.errors import InputError
 from hydroservo.platform import dynamics_layout as D
 from hydroservo.platform import dynamics_model as DM
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.geometry import Platform
 from hydroservo.simulation import layout as CL
 from hydroservo.simulation.channel import Channel, put_noise
+from hydroservo.simulation.result import RunError, RunResult, solver_stats
 from hydroservo.simulation.run import equilibrium as channel_equilibrium
 from hydroservo.simulation.run import newton_polish
 from hydroservo.simulation.run import tolerances as channel_tolerances
@@ -38,12 +39,8 @@ from hydroservo.simulation.solver_types import continue_at_event
 _HYD_ALWAYS = (CL.Y_P1, CL.Y_P2, CL.Y_P1L, CL.Y_P2L, CL.Y_XV, CL.Y_VV)
 
 
-class PlatformSimulationError(HydroservoError):
+class PlatformSimulationError(RunError):
     """The coupled integration failed; ``result`` keeps everything computed up to then."""
-
-    def __init__(self, message: str, result: "PlatformResult"):
-        super().__init__(message)
-        self.result = result
 
 
 def rigid_body(platform: Platform) -> tuple[float, np.ndarray, np.ndarray, list[str]]:
@@ -442,28 +439,13 @@ def _hyd_rate_scale(ch: Channel, hyd, ps):
 
 
 @dataclass
-class PlatformResult:
+class PlatformResult(RunResult):
     """Time series of one coupled run (SI).  ``y``: states (``state_names``), ``aux``: the
     diagnostics of dynamics_layout (origin and angular acceleration, pose command, and per
     leg its length, velocity, force, command, current, spool, friction, cushion areas,
     supply flow)."""
 
-    scenario: str
-    title: str
-    t: np.ndarray
-    y: np.ndarray
-    aux: np.ndarray
-    n_valid: int
-    status: int
-    message: str
-    stats: dict
-    model: PlatformModel = field(repr=False)
-    metrics: dict = field(default_factory=dict)
-    notes: list[str] = field(default_factory=list)
-
-    @property
-    def success(self) -> bool:
-        return self.status == 0
+    model: PlatformModel = field(repr=False, kw_only=True)
 
     def pose(self) -> np.ndarray:
         return self.y[:self.n_valid, 0:6]
@@ -515,29 +497,16 @@ class PlatformResult:
         wb = np.einsum("nji,nj->ni", R, w)
         return f, wb
 
-    def to_frame(self):
-        """pandas DataFrame of the valid rows (states, pose command, leg diagnostics)."""
-        import pandas as pd
-
+    def series(self) -> dict[str, np.ndarray]:
+        """The table's columns: the states, the pose command and each leg's diagnostics."""
         n = self.n_valid
-        data = {"t": self.t[:n]}
-        for i, name in enumerate(self.model.state_names()):
-            data[name] = self.y[:n, i]
-        for i, name in enumerate(D.AUX_NAMES):
-            data[name] = self.aux[:n, i]
+        data = {name: self.y[:n, i] for i, name in enumerate(self.model.state_names())}
+        data |= {name: self.aux[:n, i] for i, name in enumerate(D.AUX_NAMES)}
         for name in D.LEG_AUX_NAMES:
             vals = self.leg(name)
             for i in range(D.N_LEGS):
                 data[f"leg{i + 1}.{name}"] = vals[:, i]
-        return pd.DataFrame(data)
-
-    def write(self, path: str) -> str:
-        df = self.to_frame()
-        if str(path).endswith(".parquet"):
-            df.to_parquet(path, index=False)
-        else:
-            df.to_csv(path, index=False)
-        return str(path)
+        return data
 
 
 #: step-size controller of the platform runs: Gustafsson's predictive rule takes about 25 %
@@ -573,10 +542,9 @@ def run_platform(model: PlatformModel, y0: np.ndarray, t_end: float, t_eval: np.
     aux = np.full((len(res.t), D.N_AUX), np.nan)
     if n:
         DM.outputs(np.ascontiguousarray(res.t), np.ascontiguousarray(res.y), n, p, aux)
-    stats = {"steps": res.n_steps, "rejected": res.n_rejected, "rhs_evaluations": res.n_rhs, "jacobians": res.n_jac,
-             "events": res.n_events_total, "wall_time": wall, "states": model.n_states}
     out = PlatformResult(scenario, model.platform.title, res.t, res.y, aux, n, res.status,
-                         STATUS_TEXT.get(res.status, "unknown"), stats, model, notes=list(model.notes))
+                         STATUS_TEXT.get(res.status, "unknown"), solver_stats(res, wall, model.n_states),
+                         model=model, notes=list(model.notes))
     if res.status != 0:
         raise PlatformSimulationError(
             f"platform simulation failed at t = {res.t_final:.6g} s: {res.message}. "

@@ -50,7 +50,6 @@ from hydroservo.platform import dynamics_layout as D
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult
 from hydroservo.platform.scenario_registry import (
-    PlatformSetup,
     amplitude_text,
     axis_amplitude,
     axis_index,
@@ -59,6 +58,7 @@ from hydroservo.platform.scenario_registry import (
 )
 from hydroservo.simulation import layout as CL
 from hydroservo.simulation.channel import Channel
+from hydroservo.simulation.scenario_base import Setup
 from hydroservo.simulation.scenarios import output_grid
 
 #: display units of the metrics these scenarios add (for the CLI's table)
@@ -204,7 +204,7 @@ def _pilot_metrics(r: PlatformResult) -> dict:
 # --- power failure -----------------------------------------------------------------------
 
 
-def _power_failure_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
+def _power_failure_metrics(r: PlatformResult, st: Setup, a: dict) -> dict:
     """Descent velocities (median over the middle half of each leg's travel to its cap cushion,
     after the transient of the first second), the quasi-static closed form at the same samples,
     settling (every leg below 1 mm/s for good), descent and the pilot's acceleration."""
@@ -248,21 +248,21 @@ def _power_failure_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dic
                        Q("fail_time", "s", default=0.2, ge=0.0),
                        Q("rate", "Hz", default=100.0, gt=0.0),
                    ], duration=lambda a: 25.0, metrics=_power_failure_metrics, units=FAULT_METRIC_UNITS)
-def _power_failure(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
+def _power_failure(model: PlatformModel, a: dict, opts: dict) -> Setup:
     t_end = opts["duration"]
     _check_time("power-failure.fail_time", a["fail_time"], t_end)
     q0 = parse_pose_text(a["pose"])
     model.hold(q0)
     y0 = model.equilibrium(q0)
     model.set_channel("pf_time", a["fail_time"])
-    return PlatformSetup(model, y0, t_end, output_grid(t_end, a["rate"]), [a["fail_time"]] if a["fail_time"] > 0 else None,
-                         opts["rtol"], {"fail_time": a["fail_time"]})
+    return Setup(model, y0, t_end, output_grid(t_end, a["rate"]), [a["fail_time"]] if a["fail_time"] > 0 else None,
+                 opts["rtol"], info={"fail_time": a["fail_time"]})
 
 
 # --- fault cases ------------------------------------------------------------------------------
 
 
-def _fault_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
+def _fault_metrics(r: PlatformResult, st: Setup, a: dict) -> dict:
     k = st.info["leg"]
     t = r.t[:r.n_valid]
     f = r.leg("force")
@@ -303,7 +303,7 @@ def _fault_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
                    ], duration=lambda a: a["start"] + 0.7 / max(a["approach_velocity"], 1e-6) + 1.0 + 2.0 / a["frequency"]
                    if a["frequency"] > 0 else 1.0, metrics=_fault_metrics,
                    units=FAULT_METRIC_UNITS)
-def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
+def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> Setup:
     t_end = opts["duration"]
     k = _leg_index(a["leg"], "jack-bottomed.leg")
     _check_time("jack-bottomed.start", a["start"], t_end)
@@ -326,8 +326,8 @@ def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     leg_command_table(model, k, [0.0, a["start"], t_bot, t_end + 1.0], [x_hold, x_hold, x_bot, x_bot])
     model.sine(q0, amp, a["frequency"], t0=t_sine, fade=1.0 / a["frequency"])
     y0 = model.equilibrium(q0)
-    return PlatformSetup(model, y0, t_end, output_grid(t_end, a["rate"]), [a["start"], t_bot, t_sine], opts["rtol"],
-                         {"leg": k, "fault_time": a["start"], "bottom_time": t_bot, "sine_start": t_sine})
+    return Setup(model, y0, t_end, output_grid(t_end, a["rate"]), [a["start"], t_bot, t_sine], opts["rtol"],
+                 info={"leg": k, "fault_time": a["start"], "bottom_time": t_bot, "sine_start": t_sine})
 
 
 @platform_scenario("runaway", "seed 000 §1.3: one jack's servovalve hard-over at full current while the other five "
@@ -340,7 +340,7 @@ def _jack_bottomed(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
                        Q("start", "s", default=0.2, ge=0.0),
                        Q("rate", "Hz", default=1000.0, gt=0.0),
                    ], duration=lambda a: 3.0, metrics=_fault_metrics, units=FAULT_METRIC_UNITS)
-def _runaway(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
+def _runaway(model: PlatformModel, a: dict, opts: dict) -> Setup:
     t_end = opts["duration"]
     k = _leg_index(a["leg"], "runaway.leg")
     _check_time("runaway.start", a["start"], t_end)
@@ -362,8 +362,8 @@ def _runaway(model: PlatformModel, a: dict, opts: dict) -> PlatformSetup:
     leg_command_table(model, k, [0.0, ts, ts + 1e-6, t_end + 1.0], [x_hold, x_hold, x_hold + sign * jump,
                                                                     x_hold + sign * jump])
     y0 = model.equilibrium(q0)
-    return PlatformSetup(model, y0, t_end, output_grid(t_end, a["rate"]), [ts, ts + 1e-6], opts["rtol"],
-                         {"leg": k, "fault_time": ts})
+    return Setup(model, y0, t_end, output_grid(t_end, a["rate"]), [ts, ts + 1e-6], opts["rtol"],
+                 info={"leg": k, "fault_time": ts})
 
 
 # --- figure ----------------------------------------------------------------------------------

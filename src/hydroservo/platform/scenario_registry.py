@@ -1,28 +1,25 @@
 """The registry of the six-leg platform's scenarios, and what every scenario shares.
 
 A scenario (the built-in ones in :mod:`hydroservo.platform.scenarios`, the fault cases of
-:mod:`hydroservo.platform.faults`) registers itself with :func:`platform_scenario`: its
-quantity-string parameters (as the single-channel scenarios declare theirs,
-simulation.scenarios), a ``prepare`` that builds the pose command of the
-:class:`PlatformModel` and its initial state, a ``metrics`` of the :class:`PlatformResult`
-and the display unit of each metric.  An amplitude is a length for x / y / z and an angle
-for roll / pitch / yaw, so it is parsed against the axis (``"2 in"``, ``"3 deg"``).
+:mod:`hydroservo.platform.faults`) is a :class:`~hydroservo.simulation.scenario_base.Scenario`
+of the platform's family (:data:`PLATFORM`) and registers itself with
+:func:`platform_scenario`: its quantity-string parameters (as the single-channel scenarios
+declare theirs, simulation.scenarios), a ``prepare`` that builds the pose command of the
+:class:`PlatformModel` and returns the :class:`~hydroservo.simulation.scenario_base.Setup`
+of the run, a ``metrics`` of the :class:`PlatformResult` and the display unit of each
+metric.  An amplitude is a length for x / y / z and an angle for roll / pitch / yaw, so it
+is parsed against the axis (``"2 in"``, ``"3 deg"``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any
-
 import numpy as np
 
 from hydroservo import units
-from hydroservo.calcs.registry import Param
 from hydroservo.errors import InputError
 from hydroservo.platform import kinematics as K
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult, run_platform
-from hydroservo.simulation.scenarios import convert_params
+from hydroservo.simulation.scenario_base import Family, Scenario, Setup, registrar
 
 _AXIS_ALIASES = {"surge": "x", "longitudinal": "x", "sway": "y", "lateral": "y", "heave": "z", "vertical": "z"}
 
@@ -59,55 +56,6 @@ def check_reach(model: PlatformModel, poses, text: str, field: str = "amplitude"
                                           f"{units.format_quantity(pl.length_max, 'm')}")
 
 
-@dataclass
-class PlatformSetup:
-    model: PlatformModel
-    y0: np.ndarray
-    t_end: float
-    t_eval: np.ndarray
-    tstops: list[float] | None
-    rtol: float
-    info: dict
-
-
-@dataclass(frozen=True)
-class PlatformScenario:
-    name: str
-    doc: str
-    params: tuple[Param, ...]
-    prepare: Callable[[PlatformModel, dict, dict], PlatformSetup]
-    metrics: Callable[[PlatformResult, PlatformSetup, dict], dict]
-    duration: Callable[[dict], float]
-    units: dict[str, str] = field(default_factory=dict)  # display unit of each metric it adds (SI)
-
-    def convert(self, raw: dict[str, Any]) -> dict[str, Any]:
-        return convert_params(self.name, self.params, raw)
-
-    def run(self, model: PlatformModel, args: dict, opts: dict) -> PlatformResult:
-        st = self.prepare(model, args, opts)
-        r = run_platform(st.model, st.y0, st.t_end, st.t_eval, rtol=st.rtol, tstops=st.tstops, scenario=self.name,
-                         method=opts.get("method", "rodas5p"))
-        r.metrics = common_metrics(r) | self.metrics(r, st, args)
-        return r
-
-
-PLATFORM_SCENARIOS: dict[str, PlatformScenario] = {}
-
-
-def platform_scenario(name: str, doc: str, params: list[Param], duration: Callable[[dict], float], metrics: Callable,
-                      units: dict[str, str] | None = None):
-    """Register the decorated ``prepare`` as scenario ``name``; ``units``: the SI unit of each
-    metric ``metrics`` adds to :data:`COMMON_METRIC_UNITS` ("" for a ratio or a count)."""
-    def deco(fn):
-        if name in PLATFORM_SCENARIOS:
-            raise RuntimeError(f"platform scenario '{name}' registered twice")
-        PLATFORM_SCENARIOS[name] = PlatformScenario(name, doc, tuple(params), fn, metrics, duration, dict(units or {}))
-        return fn
-
-    return deco
-
-
-
 #: SI units of the metrics of :func:`common_metrics`
 COMMON_METRIC_UNITS = {"peak_leg_force": "N", "min_leg_force": "N", "peak_chamber_pressure": "Pa",
                        "min_chamber_pressure": "Pa", "max_tracking_error_translation": "m",
@@ -131,6 +79,22 @@ def common_metrics(r: PlatformResult) -> dict:
         m["peak_pilot_acceleration"] = float(np.max(np.linalg.norm(fs - fs[0], axis=1)))  # change of specific force
         m["peak_pilot_specific_force_z"] = float(np.max(np.abs(fs[:, 2]))) / g
     return m
+
+
+def _solve(st: Setup, scenario: str, opts: dict) -> PlatformResult:
+    return run_platform(st.model, st.y0, st.t_end, st.t_eval, rtol=st.rtol, tstops=st.tstops, scenario=scenario,
+                        method=opts.get("method", "rodas5p"))
+
+
+#: how a platform scenario runs: the coupled solve, then the metrics every run reports
+PLATFORM = Family(_solve, lambda r, st: common_metrics(r))
+
+PLATFORM_SCENARIOS: dict[str, Scenario] = {}
+
+#: ``@platform_scenario(name, doc, params, duration, metrics, units=None)`` registers the decorated
+#: ``prepare(model, args, opts) -> Setup``; ``units``: the SI unit of each metric ``metrics`` adds
+#: to :data:`COMMON_METRIC_UNITS` ("" for a ratio or a count)
+platform_scenario = registrar(PLATFORM_SCENARIOS, PLATFORM, "platform scenario")
 
 
 def parse_pose_text(text: str) -> np.ndarray:

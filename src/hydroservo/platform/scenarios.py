@@ -15,13 +15,12 @@ from typing import Any
 import numpy as np
 
 from hydroservo.calcs.registry import Q, T
-from hydroservo.errors import InputError, did_you_mean
+from hydroservo.errors import InputError
 from hydroservo.platform.dynamics import PlatformModel, PlatformResult
 from hydroservo.platform.geometry import Platform
 from hydroservo.platform.scenario_registry import (
     COMMON_METRIC_UNITS,
     PLATFORM_SCENARIOS,
-    PlatformSetup,
     amplitude_text,
     axis_amplitude,
     axis_index,
@@ -29,12 +28,13 @@ from hydroservo.platform.scenario_registry import (
     parse_pose_text,
     platform_scenario,
 )
+from hydroservo.simulation.scenario_base import Setup, find_scenario
 from hydroservo.simulation.scenarios import output_grid
 from hydroservo.simulation.solver import check_method
 
-def _setup(model: PlatformModel, q0, opts, rate, tstops=None, **info) -> PlatformSetup:
+def _setup(model: PlatformModel, q0, opts, rate, tstops=None, **info) -> Setup:
     y0 = model.equilibrium(q0)
-    return PlatformSetup(model, y0, opts["duration"], output_grid(opts["duration"], rate), tstops, opts["rtol"], info)
+    return Setup(model, y0, opts["duration"], output_grid(opts["duration"], rate), tstops, opts["rtol"], info=info)
 
 
 def _harmonic(r: PlatformResult, axis: int, frequency: float, t_from: float) -> dict:
@@ -69,7 +69,7 @@ def _hold(model, a, opts):
     return _setup(model, q0, opts, a["rate"])
 
 
-def _step_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
+def _step_metrics(r: PlatformResult, st: Setup, a: dict) -> dict:
     ax, amp, t0 = st.info["axis"], st.info["amplitude"], st.info["start"]
     t = r.t[:r.n_valid]
     y = r.pose()[:, ax] - st.y0[ax]
@@ -101,7 +101,7 @@ def _step(model, a, opts):
     return _setup(model, q0, opts, a["rate"], tstops=[a["start"]], axis=ax, amplitude=amp, start=a["start"])
 
 
-def _sine_metrics(r: PlatformResult, st: PlatformSetup, a: dict) -> dict:
+def _sine_metrics(r: PlatformResult, st: Setup, a: dict) -> dict:
     return _harmonic(r, st.info["axis"], st.info["frequency"], st.info["settle"])
 
 
@@ -180,16 +180,9 @@ def simulate_platform(platform: Platform, name: str, params: dict[str, Any] | No
                       duration: float | None = None, rtol: float = 1e-6,
                       model: PlatformModel | None = None, method: str = "rodas5p") -> PlatformResult:
     """Run platform scenario ``name`` with quantity-string ``params`` (``method``: the solver's)."""
-    if name not in PLATFORM_SCENARIOS:
-        raise InputError("scenario", name, f"is not a platform scenario{did_you_mean(name, PLATFORM_SCENARIOS)} "
-                                           f"(scenarios: {', '.join(PLATFORM_SCENARIOS)})")
-    sc = PLATFORM_SCENARIOS[name]
+    sc = find_scenario(PLATFORM_SCENARIOS, name, "platform scenario")
     args = sc.convert(params or {})
-    t_end = duration if duration is not None else sc.duration(args)
-    if not (t_end > 0 and math.isfinite(t_end)):
-        raise InputError("duration", t_end, "must be a positive time")
-    if not 1e-12 <= rtol <= 1e-2:
-        raise InputError("rtol", rtol, "must be within 1e-12 .. 1e-2")
+    t_end = sc.run_length(args, duration, rtol)
     m = (model or PlatformModel.from_platform(platform)).copy()
     check_method(method)
     try:

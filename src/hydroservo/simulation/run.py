@@ -19,6 +19,7 @@ from hydroservo.simulation import channel_model as M
 from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
 from hydroservo.simulation.command_filter import steady_state
+from hydroservo.simulation.result import RunError, RunResult, solver_stats
 from hydroservo.simulation.solver import STATUS_TEXT, solve
 from hydroservo.simulation.solver_types import continue_at_event
 
@@ -56,34 +57,16 @@ METRIC_UNITS = {
 }
 
 
-class SimulationError(HydroservoError):
-    """The integration failed; ``result`` holds everything computed up to the failure."""
-
-    def __init__(self, message: str, result: "SimulationResult"):
-        super().__init__(message)
-        self.result = result
+class SimulationError(RunError):
+    """The integration of a channel failed; ``result`` holds everything computed up to the failure."""
 
 
 @dataclass
-class SimulationResult:
-    scenario: str
-    title: str
-    t: np.ndarray
-    y: np.ndarray
-    aux: np.ndarray
-    n_valid: int
-    status: int
-    message: str
-    stats: dict
-    metrics: dict = field(default_factory=dict)
-    notes: list[str] = field(default_factory=list)
-    #: results outside what the design or the model allows (hard-stop impacts, overloads)
-    warnings: list[str] = field(default_factory=list)
-    channel: Channel | None = field(default=None, repr=False)
+class SimulationResult(RunResult):
+    """One channel run: the states of ``layout.STATE_NAMES`` and the diagnostics of
+    ``layout.AUX_NAMES``, read by name with :meth:`column`; ``channel`` the channel it ran."""
 
-    @property
-    def success(self) -> bool:
-        return self.status == 0
+    channel: Channel | None = field(default=None, repr=False)
 
     def column(self, name: str) -> np.ndarray:
         """A state or diagnostic over the valid rows."""
@@ -94,39 +77,14 @@ class SimulationResult:
             return self.y[:n, L.STATE_NAMES.index(name)]
         return self.aux[:n, L.AUX_NAMES.index(name)]
 
-    def to_frame(self):
-        """pandas DataFrame of the valid rows; column units in ``df.attrs['units']``."""
-        import pandas as pd
-
+    def series(self) -> dict[str, np.ndarray]:
         n = self.n_valid
-        data = {"t": self.t[:n]}
-        for i, name in enumerate(L.STATE_NAMES):
-            data[name] = self.y[:n, i]
-        for i, name in enumerate(L.AUX_NAMES):
-            data[name] = self.aux[:n, i]
-        df = pd.DataFrame(data)
-        df.attrs["units"] = {"t": "s", **STATE_UNITS, **AUX_UNITS}
-        df.attrs["scenario"] = self.scenario
-        return df
+        data = {name: self.y[:n, i] for i, name in enumerate(L.STATE_NAMES)}
+        data |= {name: self.aux[:n, i] for i, name in enumerate(L.AUX_NAMES)}
+        return data
 
-    def write(self, path: str) -> str:
-        """Write the valid rows to Parquet (``.parquet``) or CSV (anything else), units in the metadata/header."""
-        import json
-
-        df = self.to_frame()
-        units = df.attrs["units"]
-        if str(path).endswith(".parquet"):
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-
-            table = pa.Table.from_pandas(df, preserve_index=False)
-            meta = dict(table.schema.metadata or {})
-            meta[b"hydroservo"] = json.dumps({"units": units, "scenario": self.scenario, "metrics": self.metrics,
-                                              "status": self.status, "message": self.message}).encode()
-            pq.write_table(table.replace_schema_metadata(meta), path)
-        else:
-            df.rename(columns={c: f"{c} [{units.get(c, '')}]" for c in df.columns}).to_csv(path, index=False)
-        return str(path)
+    def column_units(self) -> dict[str, str]:
+        return {"t": "s", **STATE_UNITS, **AUX_UNITS}
 
 
 def tolerances(ch: Channel, rtol: float) -> np.ndarray:
@@ -402,10 +360,9 @@ def run_channel(ch: Channel, y0: np.ndarray, t_end: float, t_eval: np.ndarray, *
         M.outputs(np.ascontiguousarray(res.t), np.ascontiguousarray(y_full), n, p, aux)
     for k in (L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L):  # report node pressures; the void is aux void_volume
         y_full[:n, k] = ch.node_pressures(y_full[:n, k])
-    stats = {"steps": res.n_steps, "rejected": res.n_rejected, "rhs_evaluations": res.n_rhs,
-             "jacobians": res.n_jac, "events": res.n_events_total, "wall_time": wall, "states": len(active)}
     out = SimulationResult(scenario, ch.design.title, res.t, y_full, aux, n, res.status,
-                           STATUS_TEXT.get(res.status, "unknown"), stats, notes=list(ch.notes), channel=ch)
+                           STATUS_TEXT.get(res.status, "unknown"), solver_stats(res, wall, len(active)),
+                           notes=list(ch.notes), channel=ch)
     if res.status != 0:
         fail = int(active[res.fail_component]) if 0 <= res.fail_component < len(active) else -1
         raise SimulationError(_failure_message(res, yf_final, fail), out)

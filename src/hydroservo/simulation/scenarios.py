@@ -1,16 +1,17 @@
 """Scenarios: named experiments on one channel, with quantity-string parameters.
 
-Each scenario declares its parameters with the calc registry's
+Each is a :class:`~hydroservo.simulation.scenario_base.Scenario` of the channel's family
+(:data:`CHANNEL`): it declares its parameters with the calc registry's
 :class:`~hydroservo.calcs.registry.Param` (so ``"2 in"`` and ``"50 mm"`` both
 work and a wrong unit names the parameter), prepares the channel, runs it and
-computes its metrics.  ``hydroservo simulate`` and the Python API call
+computes its metrics; every run is then judged for end-stop contacts, structural
+margins and validity.  ``hydroservo simulate`` and the Python API call
 :func:`simulate`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,49 +21,13 @@ from hydroservo import units
 from hydroservo.analysis.derived import Derived
 from hydroservo.calcs.registry import Param, Q, T
 from hydroservo.design.schema import Design
-from hydroservo.errors import InputError, did_you_mean
+from hydroservo.errors import InputError
 from hydroservo.simulation import end_stops
 from hydroservo.simulation import layout as L
 from hydroservo.simulation.channel import Channel
 from hydroservo.simulation.run import SimulationResult, common_metrics, equilibrium, run_channel
+from hydroservo.simulation.scenario_base import Family, Scenario, Setup, find_scenario, registrar
 from hydroservo.simulation.solver import check_method
-
-
-@dataclass
-class RunSetup:
-    """Everything one solve needs: the prepared channel, initial state and output grid."""
-
-    channel: Channel
-    y0: np.ndarray
-    t_end: float
-    t_eval: np.ndarray
-    tstops: list[float] | None
-    rtol: float
-    closed_loop: bool
-    info: dict
-
-
-@dataclass(frozen=True)
-class Scenario:
-    name: str
-    doc: str
-    params: tuple[Param, ...]
-    prepare: Callable[[Channel, dict, dict], RunSetup]
-    metrics: Callable[[SimulationResult, RunSetup, dict], dict]
-    duration: Callable[[dict], float]
-
-    def run(self, ch: Channel, args: dict, opts: dict) -> SimulationResult:
-        setup = self.prepare(ch, args, opts)
-        r = run_channel(setup.channel, setup.y0, setup.t_end, setup.t_eval, rtol=setup.rtol,
-                        tstops=setup.tstops, scenario=self.name, bookkeeping=opts.get("bookkeeping", False),
-                        method=opts.get("method", "rodas5p"))
-        r.metrics = common_metrics(r, setup.closed_loop) | self.metrics(r, setup, args)
-        _judge_end_stops(r, setup.channel)
-        r.warnings.extend(validity_warnings(r, setup))
-        return r
-
-    def convert(self, raw: dict[str, Any]) -> dict[str, Any]:
-        return convert_params(self.name, self.params, raw)
 
 
 #: fewest output samples per period of the fastest commanded frequency for the metrics that
@@ -72,14 +37,14 @@ MIN_SAMPLES_PER_PERIOD = 10
 ENERGY_BALANCE_TOLERANCE = 0.01
 
 
-def validity_warnings(r: SimulationResult, setup: RunSetup) -> list[str]:
+def validity_warnings(r: SimulationResult, setup: Setup) -> list[str]:
     """Results outside what the model or the sampling supports, said in words: pressures below
     vacuum (possible only with ``fluid.cavitation = "none"``), an energy balance that does not
     close, a command faster than the output samples can show, or a run too short for its metrics."""
     from hydroservo.fluids.bulk_modulus import P_ATM
     from hydroservo.units import format_quantity
 
-    ch, m, out = setup.channel, r.metrics, []
+    ch, m, out = setup.model, r.metrics, []
     if m.get("min_chamber_pressure") is not None and m["min_chamber_pressure"] < -P_ATM:
         out.append(f"a chamber pressure reached {format_quantity(m['min_chamber_pressure'] + P_ATM, 'Pa')} absolute, "
                    f"below vacuum: the design has no cavitation floor (fluid.cavitation = \"none\"); with \"void\" "
@@ -116,28 +81,25 @@ def _judge_end_stops(r: SimulationResult, ch: Channel) -> None:
     r.warnings.extend(warnings)
 
 
-def convert_params(scenario: str, params, raw: dict[str, Any]) -> dict[str, Any]:
-    """Quantity-string scenario parameters to SI (defaults for the missing ones); an unknown
-    name is an InputError with a suggestion.  Shared by the channel and platform scenarios."""
-    known = {p.name: p for p in params}
-    for k in raw:
-        if k not in known:
-            extra = did_you_mean(k, known, listing="parameters") if known else "; parameters: none"
-            raise InputError(f"{scenario}.{k}", raw[k], f"is not a parameter of scenario '{scenario}'{extra}")
-    return {p.name: (p.convert(raw[p.name], scenario) if p.name in raw else p.default) for p in params}
+def _solve(setup: Setup, scenario: str, opts: dict) -> SimulationResult:
+    return run_channel(setup.model, setup.y0, setup.t_end, setup.t_eval, rtol=setup.rtol, tstops=setup.tstops,
+                       scenario=scenario, bookkeeping=opts.get("bookkeeping", False),
+                       method=opts.get("method", "rodas5p"))
 
+
+def _judge(r: SimulationResult, setup: Setup) -> None:
+    _judge_end_stops(r, setup.model)
+    r.warnings.extend(validity_warnings(r, setup))
+
+
+#: how a channel scenario runs: the compiled solver on the channel, the metrics every run
+#: reports, then its end-stop contacts, structural margins and validity warnings
+CHANNEL = Family(_solve, lambda r, setup: common_metrics(r, setup.closed_loop), _judge)
 
 SCENARIOS: dict[str, Scenario] = {}
 
-
-def scenario(name: str, doc: str, params: list[Param], duration: Callable[[dict], float], metrics: Callable):
-    """Register ``prepare(channel, args, opts) -> RunSetup`` as scenario ``name``."""
-
-    def deco(fn):
-        SCENARIOS[name] = Scenario(name, doc, tuple(params), fn, metrics, duration)
-        return fn
-
-    return deco
+#: ``@scenario(name, doc, params, duration, metrics)`` registers ``prepare(channel, args, opts) -> Setup``
+scenario = registrar(SCENARIOS, CHANNEL)
 
 
 def output_grid(t_end: float, rate: float) -> np.ndarray:
@@ -206,11 +168,11 @@ class MassOrWeight(Param):
 # --- closed-loop position scenarios ---------------------------------------------
 
 
-def _setup(ch, y0, t_end, rate, opts, tstops=None, closed_loop=True, **info) -> RunSetup:
-    return RunSetup(ch, y0, t_end, output_grid(t_end, rate), tstops, opts["rtol"], closed_loop, info)
+def _setup(ch, y0, t_end, rate, opts, tstops=None, closed_loop=True, **info) -> Setup:
+    return Setup(ch, y0, t_end, output_grid(t_end, rate), tstops, opts["rtol"], closed_loop, info)
 
 
-def _step_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
+def _step_metrics(r: SimulationResult, setup: Setup, args: dict) -> dict:
     x0, amp, t_step = setup.info["x0"], setup.info["amplitude"], setup.info["t_step"]
     t, x = r.column("t"), r.column("x")
     rel = (x - x0) / amp
@@ -242,7 +204,7 @@ def _step(ch, a, opts):
                   x0=x0, amplitude=amp, t_step=a["start"])
 
 
-def _harmonic_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
+def _harmonic_metrics(r: SimulationResult, setup: Setup, args: dict) -> dict:
     """Gain and phase of position over command at the command frequency, on whole periods after the first."""
     f = setup.info["frequency"]
     t, x, c = r.column("t"), r.column("x"), r.column("command")
@@ -290,7 +252,7 @@ def _chirp(ch, a, opts):
     return _setup(ch, y0, opts["duration"], rate, opts, x0=x0, amplitude=amp)
 
 
-def _reversal_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
+def _reversal_metrics(r: SimulationResult, setup: Setup, args: dict) -> dict:
     t, acc, cmd_acc = r.column("t"), r.column("acceleration"), r.column("command_acceleration")
     spurious = acc - cmd_acc
     f = args["frequency"]
@@ -324,9 +286,9 @@ def _reversal(ch, a, opts):
 # --- open-loop scenarios --------------------------------------------------------
 
 
-def _runaway_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
+def _runaway_metrics(r: SimulationResult, setup: Setup, args: dict) -> dict:
     x, v = r.column("x"), r.column("v")
-    ch, sign, x0 = setup.channel, setup.info["sign"], setup.info["x0"]
+    ch, sign, x0 = setup.model, setup.info["sign"], setup.info["x0"]
     # the steady hard-over velocity: the median speed over the second half of the free run from
     # the start to the cushion entry (the spool open, the chambers' transients over)
     x_entry = ch.get("stroke") - ch.get("cushion_len_rod") if sign > 0 else ch.get("cushion_len_cap")
@@ -373,13 +335,13 @@ def _runaway(ch, a, opts):
     return _setup(ch, y0, opts["duration"], a["rate"], opts, tstops=[a["start"]], closed_loop=False, sign=sign, x0=x0)
 
 
-def _power_failure_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
+def _power_failure_metrics(r: SimulationResult, setup: Setup, args: dict) -> dict:
     t, x, v = r.column("t"), r.column("x"), r.column("v")
     tf = setup.info["fail_time"]
     x0 = setup.info["x0"]
     after = t >= tf
     # steady retraction: the middle half of the travel from the start position to the cap cushion
-    x_end = setup.channel.get("cushion_len_cap")
+    x_end = setup.model.get("cushion_len_cap")
     span = (x <= x0 - 0.25 * (x0 - x_end)) & (x >= x_end + 0.25 * (x0 - x_end)) & after
     v_ret = float(np.median(-v[span])) if span.any() else None
     # settled: at rest (|v| below 1 mm/s) for good after the failure
@@ -404,8 +366,8 @@ def _power_failure(ch, a, opts):
                   closed_loop=False, x0=x0, fail_time=a["fail_time"])
 
 
-def _cushion_metrics(r: SimulationResult, setup: RunSetup, args: dict) -> dict:
-    ch = setup.channel
+def _cushion_metrics(r: SimulationResult, setup: Setup, args: dict) -> dict:
+    ch = setup.model
     end, sign, v_in, mass = setup.info["end"], setup.info["sign"], setup.info["v_in"], ch.get("mass")
     t, x, v = r.column("t"), r.column("x"), r.column("v")
     acc = r.column("acceleration")
@@ -588,17 +550,10 @@ def simulate(design: Design, name: str, params: dict[str, Any] | None = None, *,
     (states m_in, m_out) for a conservation check.  ``method``: the solver's method
     (:data:`hydroservo.simulation.solver.METHODS`).  ``derived``: the design's areas, mass
     and fluid state where the caller holds them (:meth:`Channel.from_design`)."""
-    if name not in SCENARIOS:
-        raise InputError("scenario", name, f"is not a scenario{did_you_mean(name, SCENARIOS)} "
-                                           f"(scenarios: {', '.join(SCENARIOS)})")
-    sc = SCENARIOS[name]
+    sc = find_scenario(SCENARIOS, name)
     args = sc.convert(params or {})
     ch = Channel.from_design(design, derived)
-    t_end = duration if duration is not None else sc.duration(args)
-    if not (t_end > 0 and math.isfinite(t_end)):
-        raise InputError("duration", t_end, "must be a positive time")
-    if not 1e-12 <= rtol <= 1e-2:
-        raise InputError("rtol", rtol, "must be within 1e-12 .. 1e-2")
+    t_end = sc.run_length(args, duration, rtol)
     check_method(method)
     return sc.run(ch, args, {"duration": t_end, "rtol": rtol, "bookkeeping": bookkeeping, "method": method})
 

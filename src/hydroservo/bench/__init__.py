@@ -49,6 +49,7 @@ import importlib
 import math
 import time
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 from typing import Callable
 
@@ -72,7 +73,7 @@ class BenchCase:
     """
 
     name: str
-    design: str  # path relative to the repository
+    design: str  # path relative to the package's data folder (case_file), as in the repository
     scenario: str
     params: dict
     duration: float
@@ -91,9 +92,6 @@ class ExternalCase:
     name: str
     run: Callable[[bool], dict] | str
     doc: str = ""
-
-
-ROOT = Path(__file__).resolve().parents[3]
 
 
 def _series500_acceleration_feedforward(ch: Channel, setup) -> None:
@@ -159,17 +157,21 @@ def case_names() -> list[str]:
     return [c.name for c in CASES] + [n for n in LAZY_CASES if n not in {c.name for c in CASES}] + ["batch"]
 
 
-def _design_path(rel: str) -> Path:
-    p = ROOT / rel
-    if p.exists():
+def case_file(rel: str) -> Path:
+    """A design or platform file of the benchmark cases, e.g. ``"examples/cae-series500.toml"``:
+    shipped with the package (``hydroservo/data/``, read through importlib.resources), so the
+    cases run from an installed package as from a checkout, whose ``examples/`` and
+    ``benchmarks/designs/`` show the same files."""
+    p = Path(str(resources.files("hydroservo") / "data" / rel))
+    if p.is_file():
         return p
-    raise FileNotFoundError(f"benchmark design {rel} not found next to the package (run from a checkout)")
+    raise FileNotFoundError(f"benchmark file {rel} is not in the package's data ({p.parent})")
 
 
 def _prepare(case: BenchCase, quick: bool = False, channel: Channel | None = None):
     """The prepared run of a case, exactly as ``hydroservo simulate`` builds it, then ``adjust``."""
     sc = SCENARIOS[case.scenario]
-    ch = channel if channel is not None else Channel.from_design(load_design(_design_path(case.design)))
+    ch = channel if channel is not None else Channel.from_design(load_design(case_file(case.design)))
     params = dict(case.params) | (case.quick_params if quick else {})
     duration = case.quick_duration if quick and case.quick_duration else case.duration
     st = sc.prepare(ch, sc.convert(params), {"duration": duration, "rtol": case.rtol})
@@ -364,7 +366,7 @@ def run_batch(n: int = 1000, seed: int = 1, base: str = "industrial-chirp", quic
     a scipy least-squares solve in Python).  Every variant must succeed.
     """
     case = next(c for c in CASES if c.name == base)
-    design = load_design(_design_path(case.design))
+    design = load_design(case_file(case.design))
     template = Channel.from_design(design)
     rng = np.random.default_rng(seed)
     factors = {k: 1.0 + s * rng.uniform(-1.0, 1.0, n) for k, s in BATCH_SPREAD.items()}
@@ -412,7 +414,7 @@ def startup_time() -> float:
     import subprocess
     import sys
 
-    design = str(_design_path("examples/cae-series500.toml"))
+    design = str(case_file("examples/cae-series500.toml"))
     cmd = [sys.executable, "-m", "hydroservo.cli.main", "simulate", design, "--scenario", "step", "--json"]
     subprocess.run(cmd, capture_output=True, check=True)  # first run: fills the cache if needed
     t0 = time.perf_counter()

@@ -26,9 +26,9 @@ TARGETS = {"realtime_factor": (">=", 100.0)}
 
 
 def _prepare(case: str, quick: bool):
-    from hydroservo.bench import ROOT
+    from hydroservo.bench import case_file
 
-    pl = load_platform(ROOT / PLATFORM)
+    pl = load_platform(case_file(PLATFORM))
     model = PlatformModel.from_platform(pl)
     if case == "platform-heave-sine":
         t_end = 2.0 if quick else 10.0

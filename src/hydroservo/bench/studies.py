@@ -15,14 +15,13 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[3]
-
 
 def make_study(n: int, seed: int, tmp: Path):
+    from hydroservo.bench import case_file
     from hydroservo.studies import load_study
 
     p = tmp / f"bench-{seed}.toml"
-    p.write_text(f'[study]\ndesign = "{(ROOT / "examples" / "cae-series500.toml").as_posix()}"\nmethod = "random"\n'
+    p.write_text(f'[study]\ndesign = "{case_file("examples/cae-series500.toml").as_posix()}"\nmethod = "random"\n'
                  f'samples = {n}\nseed = {seed}\noutputs = ["sim.step.overshoot", "sim.step.rise_time_90"]\n'
                  '[simulation.step]\namplitude = "1 in"\n'
                  '[[parameters]]\nfield = "cylinder.bore"\nmin = "3.2 in"\nmax = "3.8 in"\n')

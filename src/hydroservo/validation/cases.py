@@ -56,16 +56,18 @@ class CaseResult:
 
 def default_cases_path() -> Path:
     """The copy of the seed cases bundled with the package."""
-    return Path(str(resources.files("hydroservo") / "data" / "seed-cases.toml"))
+    return bundled_data() / "seed-cases.toml"
 
 
 def default_measured_cases_path() -> Path:
     """The seeds' hardware measurements, checked by simulation (bundled with the package)."""
-    return Path(str(resources.files("hydroservo") / "data" / "measured-cases.toml"))
+    return bundled_data() / "measured-cases.toml"
 
 
-#: The checkout the package runs from (examples/ and benchmarks/ live there).
-PROJECT_ROOT = Path(__file__).resolve().parents[3]
+def bundled_data() -> Path:
+    """The package's data folder: the bundled cases and the example designs they run
+    (``examples/cae-series500.toml``, the file a checkout's ``examples/`` shows)."""
+    return Path(str(resources.files("hydroservo") / "data"))
 
 
 def load_cases(path: str | Path) -> list[dict]:
@@ -216,12 +218,12 @@ def _check_expectations(res: CaseResult, case: dict, outputs: dict, units_of: di
 
 def _case_design(case: dict, base: Path | None) -> Path:
     rel = Path(case["design"])
-    for folder in ([base] if base is not None else []) + [PROJECT_ROOT]:
+    for folder in ([base] if base is not None else []) + [bundled_data()]:
         p = rel if rel.is_absolute() else folder / rel
         if p.is_file():
             return p
     raise DesignFileError(f"case {case['id']}", [f"design = {case['design']!r}: no such file next to the cases file "
-                                                 f"or in the checkout ({PROJECT_ROOT})"])
+                                                 f"or among the package's example designs ({bundled_data()})"])
 
 
 def run_simulation_case(case: dict, base: Path | None = None) -> CaseResult:

@@ -53,7 +53,7 @@ def test_equilibrium_holds_the_seed_jack_load(model, y_eq, p500):
     assert np.max(np.abs(d[:12])) < 1e-9
     ws_p = model.p.copy()
     DM.leg_forces(0.0, y_eq, ws_p, DM.workspace_array(ws_p, DM.WS_MAIN), np.empty(model.n_states), False)
-    f = ws_p[D.PP_FORCE:D.PP_FORCE + 6]
+    f = ws_p[D.PW_FORCE:D.PW_FORCE + 6]
     # each jack carries the static share the numpy statics give, 3,720 lb at neutral (seed §2.3.4)
     np.testing.assert_allclose(f, K.static_leg_forces(p500, y_eq[:6]), rtol=1e-6)
     assert abs(f.mean() / LBF - 3720) < 10
@@ -176,7 +176,7 @@ def test_vertical_legs_heave_step_equals_one_channel_with_a_sixth_of_the_payload
     y0[D.Y_SUPPLY] = yc[CL.Y_PS]
     for i in range(6):
         y0[model.leg_state_index(i, 0):model.leg_state_index(i, model.nh)] = yc[model.hyd]
-        model.channel_block(i)[CL.P_Y_FULL:CL.P_Y_FULL + CL.N_STATES] = yc
+        model.channel_block(i)[CL.W_Y_FULL:CL.W_Y_FULL + CL.N_STATES] = yc
     model.step(np.zeros(6), [0, 0, amp, 0, 0, 0], t0)
     rp = run_platform(model, y0, 0.6, t, rtol=1e-9, tstops=[t0])
     z = rp.pose()[:, 2] + x0
@@ -277,7 +277,7 @@ def test_waveform_leg_commands_match_the_inverse_kinematics(model, p500):
         DM._leg_commands(t, p_exact)
         for i in range(6):
             blk = D.PP_CHAN0 + i * D.CHAN_SIZE
-            for slot, tol in ((CL.P_CMD_OFFSET, 1e-11), (CL.P_CMD_EXT_VEL, 1e-9), (CL.P_CMD_EXT_ACC, 1e-7)):
+            for slot, tol in ((CL.W_CMD_EXT, 1e-11), (CL.W_CMD_EXT_VEL, 1e-9), (CL.W_CMD_EXT_ACC, 1e-7)):
                 assert p_series[blk + slot] == pytest.approx(p_exact[blk + slot], abs=tol)
 
 

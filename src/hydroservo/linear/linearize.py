@@ -158,7 +158,7 @@ def linearize(design: Design, position: float | None = None, valve: str = "open"
     else:
         # the drive circuit's command: position, velocity and acceleration demand (held at x0, at rest)
         ch.set("cmd_type", L.CMD_EXTERNAL)
-        ch.set("cmd_offset", x0)
+        ch.set("cmd_ext", x0)
         ch.set("cmd_ext_vel", 0.0)
         ch.set("cmd_ext_acc", 0.0)
     active = list(ch.active_states(False))
@@ -169,9 +169,9 @@ def linearize(design: Design, position: float | None = None, valve: str = "open"
     M.jacobian(0.0, y0, ch.p, Jf)
     A = Jf[np.ix_(active, active)]
 
-    keys = {"command": "cmd_offset", "force": "force_const", "velocity_command": "cmd_ext_vel",
-            "acceleration_command": "cmd_ext_acc"}
     commanded = loop == "closed" and valve == "open"
+    keys = {"command": "cmd_ext" if commanded else "cmd_offset", "force": "force_const",
+            "velocity_command": "cmd_ext_vel", "acceleration_command": "cmd_ext_acc"}
 
     def f_of(inp: str, delta: float) -> np.ndarray:
         c = ch.copy()

@@ -235,7 +235,7 @@ class PlatformModel:
     def _waveform(self, kind: int, q0, amp, t0: float = 0.0, f0: float = 0.0, f1: float = 0.0,
                   duration: float = 1.0, fade: float = 0.0) -> None:
         p = self.p
-        p[D.PP_CMD_CACHED] = 0.0
+        p[D.PW_CMD_CACHED] = 0.0
         p[D.PP_CMD_KIND] = kind
         p[D.PP_CMD_Q0:D.PP_CMD_Q0 + 6] = np.asarray(q0, float)
         p[D.PP_CMD_AMP:D.PP_CMD_AMP + 6] = np.asarray(amp, float)
@@ -308,7 +308,7 @@ class PlatformModel:
         self.p[off:off + n * D.TABLE_COLS] = tab.ravel()
         self.p[D.PP_N_TABLE] = n
         self.p[D.PP_CMD_KIND] = D.PCMD_TABLE
-        self.p[D.PP_CMD_CACHED] = 0.0
+        self.p[D.PW_CMD_CACHED] = 0.0
 
     def commanded_pose(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         qc, qd, qdd = np.empty(6), np.empty(6), np.empty(6)
@@ -381,7 +381,7 @@ class PlatformModel:
                 y[D.Y_SUPPLY] = yi[CL.Y_PS]  # each leg's sixth of the unit is at the same pressure
             x_eq[i] = yi[CL.Y_X]
             blk = self.channel_block(i)
-            blk[CL.P_Y_FULL:CL.P_Y_FULL + CL.N_STATES] = yi  # constant values of the other states
+            blk[CL.W_Y_FULL:CL.W_Y_FULL + CL.N_STATES] = yi  # constant values of the other states
         # the pose the legs hold (each a little off its command, by the error that opens the valve
         # for the leakage): forward kinematics of the equilibrium leg lengths
         y[:6] = K.forward(self.platform, x_eq + self.p[D.PP_LMIN:D.PP_LMIN + 6], seed=q0).pose

@@ -16,8 +16,8 @@ A leg's piston position and velocity are not states: they follow from the pose
 (x_i = L_i(q) - L_min,i, v_i = dL_i/dt), which is what couples the six channels
 through the rigid payload.
 
-Parameter vector ``p``: a fixed header (the ``PP_*`` slots below), then six
-channel parameter blocks of ``layout.N_PARAMS`` each (offset ``PP_CHAN0 + i N_PARAMS``),
+Parameter vector ``p``: a fixed header (the ``PP_*`` parameter slots below, then the ``PW_*``
+work area the model functions write), then six channel parameter blocks of ``layout.N_PARAMS`` each (offset ``PP_CHAN0 + i N_PARAMS``),
 then the pose-command table (offset in ``PP_TABLE_OFF``).  Channel blocks are the
 single-channel model's own vectors (simulation.layout), so every component
 equation is the channel model's; only the mechanical part differs (the leg
@@ -68,24 +68,28 @@ PP_CMD_FADE = HEADER.add("cmd_fade")
 PP_N_TABLE = HEADER.add("n_table")
 PP_TABLE_OFF = HEADER.add("table_off")  # table rows: t, q(6), dq(6), ddq(6) -> 19 columns, row-major
 PP_EVENTS_ON = HEADER.add("events_on")
-PP_CMD_CACHED = HEADER.add("cmd_cached")  # 1: the legs' commands of a constant pose command are already in their blocks
-PP_LAST_T = HEADER.add("last_t")
-PP_LAST_N = HEADER.add("last_n")
-PP_LAST_Y = HEADER.add("last_y", N_BODY + 1 + 6 * MAX_HYD)  # the point of the last rhs call
 # a waveform command moves the pose along one line q0 + amp s: each leg's length as a
 # Chebyshev series in s on [-1, 1] (with its first and second derivatives)
 PP_CHEB_ON = HEADER.add("cheb_on")
 PP_CHEB = HEADER.add("cheb", 3 * N_LEGS * (CHEB_DEG + 1))
-# scratch
-PP_FORCE = HEADER.add("force", N_LEGS)
-PP_SCRATCH = HEADER.add("scratch", 2600)
-
 PP: dict[str, int] = {name: sl.start for name, sl in HEADER.slices.items()}
-PP_CHAN0 = HEADER.size
+#: the header's parameters end here: the model functions read them and never write them
+HEADER_INPUTS = HEADER.size
+
+# the header's work area (what the model functions write): caches of the last call, the legs'
+# forces, scratch workspaces
+HEADER_WORK = Slots(start=HEADER_INPUTS)
+PW_CMD_CACHED = HEADER_WORK.add("cmd_cached")  # 1: the legs' commands of a constant pose command are already in their blocks
+PW_LAST_T = HEADER_WORK.add("last_t")
+PW_LAST_N = HEADER_WORK.add("last_n")
+PW_LAST_Y = HEADER_WORK.add("last_y", N_BODY + 1 + 6 * MAX_HYD)  # the point of the last rhs call
+PW_FORCE = HEADER_WORK.add("force", N_LEGS)  # the legs' forces at the last rhs call
+PW_SCRATCH = HEADER_WORK.add("scratch", 2600)
+PP_CHAN0 = HEADER_WORK.size
 #: scratch workspaces (views carved by dynamics_model.workspace): one per simultaneous use
 WS_SIZE = 520
 N_WS = 5
-HEADER_SIZE = HEADER.size
+HEADER_SIZE = HEADER_WORK.size
 CHAN_SIZE = CL.N_PARAMS
 TABLE_COLS = 19
 

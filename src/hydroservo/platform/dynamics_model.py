@@ -86,7 +86,7 @@ def workspace_array(p, k):
     """Workspace k of the scratch area in p (a view).  Python callers use this function;
     compiled code the inlined :data:`workspace` (without the runtime a view cannot be
     returned from a called function)."""
-    o = D.PP_SCRATCH + k * D.WS_SIZE
+    o = D.PW_SCRATCH + k * D.WS_SIZE
     return p[o:o + D.WS_SIZE]
 
 
@@ -330,7 +330,7 @@ def _leg_state(i, y, p, ws, nh):
     lengths and rates from the geometry in ws)."""
     off = D.PP_CHAN0 + i * CS
     pc = p[off:off + CS]
-    yf = pc[CL.P_Y_FULL:CL.P_Y_FULL + CL.N_STATES]
+    yf = pc[CL.W_Y_FULL:CL.W_Y_FULL + CL.N_STATES]
     yf[CL.Y_X] = ws[_L + i] - p[D.PP_LMIN + i]
     yf[CL.Y_V] = ws[_LD + i]
     nhead = int(p[D.PP_NHEAD])
@@ -346,7 +346,7 @@ def _leg_state(i, y, p, ws, nh):
 def _leg_commands(t, p):
     """Write each leg's command (position from the stroke origin, rate, acceleration) into its
     channel block: the pose command through the inverse kinematics."""
-    if p[D.PP_CMD_CACHED] > 0.5:
+    if p[D.PW_CMD_CACHED] > 0.5:
         return
     kind = int(p[D.PP_CMD_KIND])
     if p[D.PP_CHEB_ON] > 0.5 and kind != D.PCMD_TABLE and kind != D.PCMD_CONST:
@@ -372,9 +372,9 @@ def _leg_commands(t, p):
             L1 = s * b1[3 * i + 1] - b2[3 * i + 1] + c[3 * i + 1]
             L2 = s * b1[3 * i + 2] - b2[3 * i + 2] + c[3 * i + 2]
             off = D.PP_CHAN0 + i * CS
-            p[off + CL.P_CMD_OFFSET] = L0 - p[D.PP_LMIN + i] - p[D.PP_LEG_BIAS + i]
-            p[off + CL.P_CMD_EXT_VEL] = L1 * ds
-            p[off + CL.P_CMD_EXT_ACC] = L2 * ds * ds + L1 * dds
+            p[off + CL.W_CMD_EXT] = L0 - p[D.PP_LMIN + i] - p[D.PP_LEG_BIAS + i]
+            p[off + CL.W_CMD_EXT_VEL] = L1 * ds
+            p[off + CL.W_CMD_EXT_ACC] = L2 * ds * ds + L1 * dds
         return
     ws = workspace(p, WS_CMD)
     qc = ws[_QC:_QC + 6]
@@ -384,11 +384,11 @@ def _leg_commands(t, p):
     leg_accelerations(qc, qdc, qddc, p, ws)
     for i in range(6):
         off = D.PP_CHAN0 + i * CS
-        p[off + CL.P_CMD_OFFSET] = ws[_L + i] - p[D.PP_LMIN + i] - p[D.PP_LEG_BIAS + i]
-        p[off + CL.P_CMD_EXT_VEL] = ws[_LD + i]
-        p[off + CL.P_CMD_EXT_ACC] = ws[_LDDC + i]
+        p[off + CL.W_CMD_EXT] = ws[_L + i] - p[D.PP_LMIN + i] - p[D.PP_LEG_BIAS + i]
+        p[off + CL.W_CMD_EXT_VEL] = ws[_LD + i]
+        p[off + CL.W_CMD_EXT_ACC] = ws[_LDDC + i]
     if int(p[D.PP_CMD_KIND]) == D.PCMD_CONST:
-        p[D.PP_CMD_CACHED] = 1.0  # a constant pose command: the legs' commands never change
+        p[D.PW_CMD_CACHED] = 1.0  # a constant pose command: the legs' commands never change
 
 
 @_jit_view
@@ -399,11 +399,11 @@ def _forces(t, y, p, ws, dydt, want_d):
     nhead = int(p[D.PP_NHEAD])
     leg_geometry(y[0:6], y[6:12], p, ws)
     _leg_commands(t, p)
-    F = p[D.PP_FORCE:D.PP_FORCE + 6]
+    F = p[D.PW_FORCE:D.PW_FORCE + 6]
     dps = 0.0
     for i in range(6):
         pc, yf = _leg_state(i, y, p, ws, nh)
-        df = pc[CL.P_D_FULL:CL.P_D_FULL + CL.N_STATES]
+        df = pc[CL.W_D_FULL:CL.W_D_FULL + CL.N_STATES]
         CM.evaluate(t, yf, pc, df, df, False)
         F[i] = df[CL.Y_V]  # unit mass: the net axial force of the actuator on the leg
         dps += df[CL.Y_PS]
@@ -431,10 +431,10 @@ def rhs(t, y, p, dydt):
         dydt[6 + k] = qdd[k]
     # remember the point: the solver asks for the Jacobian where it last evaluated f
     n = y.size
-    p[D.PP_LAST_T] = t
-    p[D.PP_LAST_N] = n
+    p[D.PW_LAST_T] = t
+    p[D.PW_LAST_N] = n
     for k in range(n):
-        p[D.PP_LAST_Y + k] = y[k]
+        p[D.PW_LAST_Y + k] = y[k]
 
 
 @_jit_alloc
@@ -448,10 +448,10 @@ def _at_last_point(t, y, p):
     """Whether the last rhs call was at exactly (t, y): its leg forces, commands and geometry
     (p[force], the channel blocks, the main workspace) are then still valid."""
     n = y.size
-    if p[D.PP_LAST_N] != n or p[D.PP_LAST_T] != t:
+    if p[D.PW_LAST_N] != n or p[D.PW_LAST_T] != t:
         return False
     for k in range(n):
-        if p[D.PP_LAST_Y + k] != y[k]:
+        if p[D.PW_LAST_Y + k] != y[k]:
             return False
     return True
 
@@ -468,7 +468,7 @@ def jac(t, y, p, J):
     q = y[0:6]
     qd = y[6:12]
     if _at_last_point(t, y, p):
-        F0 = p[D.PP_FORCE:D.PP_FORCE + 6]
+        F0 = p[D.PW_FORCE:D.PW_FORCE + 6]
     else:
         F0 = _forces(t, y, p, ws, J[0], False)
     F = wj[_F:_F + 6]
@@ -567,7 +567,7 @@ def jac(t, y, p, J):
             J[k, S] = 0.0
     for i in range(6):
         pc, yf = _leg_state(i, y, p, ws, nh)
-        jf = pc[CL.P_J_FULL:CL.P_J_FULL + CL.N_STATES * CL.N_STATES].reshape((CL.N_STATES, CL.N_STATES))
+        jf = pc[CL.W_J_FULL:CL.W_J_FULL + CL.N_STATES * CL.N_STATES].reshape((CL.N_STATES, CL.N_STATES))
         jf[:, :] = 0.0
         CM.jacobian(t, yf, pc, jf)
         base = nhead + i * nh
@@ -599,7 +599,7 @@ def jac(t, y, p, J):
     # body rows: d qdd / d h_i = C[:, i] dF_i/dh_i
     for i in range(6):
         pc = p[D.PP_CHAN0 + i * CS:D.PP_CHAN0 + (i + 1) * CS]
-        jf = pc[CL.P_J_FULL:CL.P_J_FULL + CL.N_STATES * CL.N_STATES].reshape((CL.N_STATES, CL.N_STATES))
+        jf = pc[CL.W_J_FULL:CL.W_J_FULL + CL.N_STATES * CL.N_STATES].reshape((CL.N_STATES, CL.N_STATES))
         base = nhead + i * nh
         for b in range(nh):
             fb = jf[CL.Y_V, int(p[D.PP_HYD + b])]
@@ -654,15 +654,15 @@ def dfdt(t, y, p, ft):
     for i in range(6):
         pc = p[D.PP_CHAN0 + i * CS:D.PP_CHAN0 + (i + 1) * CS]
         for k in range(nh):
-            base_d[i * nh + k] = pc[CL.P_D_FULL + int(p[D.PP_HYD + k])]
-        dps0 += pc[CL.P_D_FULL + CL.Y_PS]
+            base_d[i * nh + k] = pc[CL.W_D_FULL + int(p[D.PP_HYD + k])]
+        dps0 += pc[CL.W_D_FULL + CL.Y_PS]
     dt = 1.4901161193847656e-08 * max(abs(t), 1.0)
     t2 = t + dt
     _leg_commands(t2, p)
     dps1 = 0.0
     for i in range(6):
         pc, yf = _leg_state(i, y, p, ws, nh)
-        df = pc[CL.P_D_FULL:CL.P_D_FULL + CL.N_STATES]
+        df = pc[CL.W_D_FULL:CL.W_D_FULL + CL.N_STATES]
         CM.evaluate(t2, yf, pc, df, df, False)
         base = nhead + i * nh
         for k in range(nh):
@@ -670,7 +670,7 @@ def dfdt(t, y, p, ft):
         dps1 += df[CL.Y_PS]
     if nhead > NB:
         ft[D.Y_SUPPLY] = (dps1 - dps0) / (6.0 * dt)
-    p[D.PP_LAST_N] = 0.0   # the channel blocks now hold t + dt: the next Jacobian recomputes
+    p[D.PW_LAST_N] = 0.0   # the channel blocks now hold t + dt: the next Jacobian recomputes
 
 
 @events_function(allocation_free=True)
@@ -722,7 +722,7 @@ def outputs(t_arr, y_arr, n_valid, p, aux_out):
             out[o + 0] = ws[_L + i]
             out[o + 1] = ws[_LD + i]
             out[o + 2] = F[i]
-            out[o + 3] = pc[CL.P_CMD_OFFSET] + p[D.PP_LMIN + i]
+            out[o + 3] = pc[CL.W_CMD_EXT] + p[D.PP_LMIN + i]
             out[o + 4] = aux[CL.A_CURRENT]
             out[o + 5] = aux[CL.A_SPOOL]
             out[o + 6] = aux[CL.A_FORCE_FRICTION]

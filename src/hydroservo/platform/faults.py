@@ -24,7 +24,7 @@ body's allowable pressure and the tie-rod joint's separation pressure).
 
 Per-leg overrides use the channel model's own command types, not a change of the platform
 equations: the platform right-hand side writes the inverse-kinematics command of every leg
-into ``cmd_offset`` / ``cmd_ext_vel`` / ``cmd_ext_acc`` each call, and a leg whose
+into ``cmd_ext`` / ``cmd_ext_vel`` / ``cmd_ext_acc`` (its work area) each call, and a leg whose
 ``cmd_type`` is a table (``CMD_TABLE``) reads its command from its own ``cmd_table_t`` /
 ``cmd_table_x`` instead, which the platform leaves alone.  The runaway leg's table steps its
 position command by ten strokes, so its loop error saturates the current amplifier (the

@@ -185,7 +185,7 @@ def stiffness_modes(model: PlatformModel, q0=None, stiffness_scale: float = 1.0)
     ws = DM.workspace_array(p, DM.WS_MAIN)
     F = np.empty(6)
     DM.leg_forces(0.0, np.ascontiguousarray(y0), p, ws, np.empty(model.n_states), False)
-    F[:] = p[D.PP_FORCE:D.PP_FORCE + 6]
+    F[:] = p[D.PW_FORCE:D.PW_FORCE + 6]
     qdd0 = np.empty(6)
     c_flat = np.empty(36)
     DM.leg_geometry(q, qd, p, ws)

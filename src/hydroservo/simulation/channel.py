@@ -416,10 +416,11 @@ class Channel:
         return Channel(self.design, self.derived, self.p.copy(), list(self.notes))
 
     def set(self, name: str, value) -> None:
-        self.p[L.PARAM_SLICES[name]] = value
+        """Write the parameter (or work-area slot, :data:`.layout.WORK_SLICES`) ``name``."""
+        self.p[L.ALL_SLICES[name]] = value
 
     def get(self, name: str) -> float:
-        return float(self.p[L.PARAM_SLICES[name]][0])
+        return float(self.p[L.ALL_SLICES[name]][0])
 
     def node_pressures(self, states: np.ndarray) -> np.ndarray:
         """Node pressures from pressure states (any shape): floored at the cavitation pressure

@@ -177,7 +177,7 @@ def command(t, p):
     command's values are written by the coupling model, constant to the channel)."""
     kind = int(p[L.P_CMD_TYPE])
     if kind == L.CMD_EXTERNAL:
-        return p[L.P_CMD_OFFSET], p[L.P_CMD_EXT_VEL], p[L.P_CMD_EXT_ACC], 0.0
+        return p[L.W_CMD_EXT], p[L.W_CMD_EXT_VEL], p[L.W_CMD_EXT_ACC], 0.0
     if kind == L.CMD_TABLE:
         n = int(p[L.P_N_CMD_TABLE])
         if n <= 0:
@@ -542,8 +542,8 @@ def _expand(ya, p):
     reference counting), a fifth of the right-hand side."""
     n = int(p[L.P_N_ACTIVE])
     for i in range(n):
-        p[L.P_Y_FULL + int(p[L.P_ACTIVE + i])] = ya[i]
-    return p[L.P_Y_FULL:L.P_Y_FULL + L.N_STATES]
+        p[L.W_Y_FULL + int(p[L.P_ACTIVE + i])] = ya[i]
+    return p[L.W_Y_FULL:L.W_Y_FULL + L.N_STATES]
 
 
 @rhs_function(allocation_free=True)
@@ -555,10 +555,10 @@ def rhs(t, y, p, dydt):
     constant and cost no linear algebra); ``evaluate`` always sees the full state.
     """
     yf = _expand(y, p)
-    df = p[L.P_D_FULL:L.P_D_FULL + L.N_STATES]
+    df = p[L.W_D_FULL:L.W_D_FULL + L.N_STATES]
     evaluate(t, yf, p, df, df, False)
     for i in range(int(p[L.P_N_ACTIVE])):
-        dydt[i] = p[L.P_D_FULL + int(p[L.P_ACTIVE + i])]
+        dydt[i] = p[L.W_D_FULL + int(p[L.P_ACTIVE + i])]
 
 
 N_EVENTS = L.N_EVENTS
@@ -741,7 +741,7 @@ def _jacobian_at_pressures(t, y, p, J):
     nf = int(p[L.P_CF_N])
     if nf > 0:
         _jacobian_filter_rows(p, J, nf, mode, t)
-    g = p[L.P_CHAIN_G:L.P_CHAIN_G + L.N_STATES]
+    g = p[L.W_CHAIN_G:L.W_CHAIN_G + L.N_STATES]
     DC.demand_slopes(p, g)
     DC.chain_slopes(t, y, p, u, g, J, True)
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
@@ -791,7 +791,7 @@ def _jacobian_at_pressures(t, y, p, J):
     qb_xv = qpb_xv - qbt_xv
     # the supply pressure's partials: the supply node's column, and with a constant supply (no such
     # state) the response to its ripple when dfdt_full asks for it
-    ps_col = dyn_supply or p[L.P_PS_COLUMN] > 0.5
+    ps_col = dyn_supply or p[L.W_PS_COLUMN] > 0.5
     qa_ps = g_pa if ps_col else 0.0
     qb_ps = g_pb if ps_col else 0.0
     # power failure: solenoid (supply -> rod port) and metering orifice (cap port -> return)
@@ -990,7 +990,7 @@ def jac(t, y, p, J):
     """The channel's analytic Jacobian in the solver's signature (active rows and columns)."""
     yf = _expand(y, p)
     n = L.N_STATES
-    jf = p[L.P_J_FULL:L.P_J_FULL + n * n].reshape((n, n))
+    jf = p[L.W_J_FULL:L.W_J_FULL + n * n].reshape((n, n))
     jf[:, :] = 0.0
     jacobian(t, yf, p, jf)
     na = int(p[L.P_N_ACTIVE])
@@ -1049,17 +1049,17 @@ def dfdt_full(t, y, p, ft):
     if p[L.P_PULSE_AMP] != 0.0 and p[L.P_SUPPLY_MODE] < 0.5:
         # the supply ripple: every row's partial with respect to the supply pressure times its rate
         n = L.N_STATES
-        jf = p[L.P_J_FULL:L.P_J_FULL + n * n].reshape((n, n))
+        jf = p[L.W_J_FULL:L.W_J_FULL + n * n].reshape((n, n))
         jf[:, :] = 0.0
-        p[L.P_PS_COLUMN] = 1.0
+        p[L.W_PS_COLUMN] = 1.0
         jacobian(t, y, p, jf)
-        p[L.P_PS_COLUMN] = 0.0
+        p[L.W_PS_COLUMN] = 0.0
         dps = supply_ripple(t, p)[1]
         for k in range(n):
             ft[k] += jf[k, L.Y_PS] * dps
         ft[L.Y_PS] = 0.0
     # the demand's rate down the drive chain (lead stages, current limit, coil, play, spool)
-    g = p[L.P_CHAIN_G:L.P_CHAIN_G + 1]
+    g = p[L.W_CHAIN_G:L.W_CHAIN_G + 1]
     g[0] = DC.demand_rate(p, r1, r2, r3, nxd, dfm)
     DC.chain_slopes(t, y, p, u, g, ft.reshape((L.N_STATES, 1)), False)
 
@@ -1068,7 +1068,7 @@ def dfdt_full(t, y, p, ft):
 def dfdt(t, y, p, ft):
     """:func:`dfdt_full` in the solver's signature (active states)."""
     yf = _expand(y, p)
-    df = p[L.P_D_FULL:L.P_D_FULL + L.N_STATES]
+    df = p[L.W_D_FULL:L.W_D_FULL + L.N_STATES]
     dfdt_full(t, yf, p, df)
     for i in range(int(p[L.P_N_ACTIVE])):
-        ft[i] = p[L.P_D_FULL + int(p[L.P_ACTIVE + i])]
+        ft[i] = p[L.W_D_FULL + int(p[L.P_ACTIVE + i])]

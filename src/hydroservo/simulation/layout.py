@@ -205,7 +205,6 @@ P_CF_CA3 = PARAMS.add("cf_ca3", MAX_FILTER)
 P_CF_CB = PARAMS.add("cf_cb")
 P_CF_CAB = PARAMS.add("cf_cab")
 P_CF_CA2B = PARAMS.add("cf_ca2b")
-P_PS_COLUMN = PARAMS.add("ps_column")  # 1 while df/dt asks the Jacobian for the supply pressure's column (the ripple)
 P_VALVE_VELOCITY_GAIN = PARAMS.add("valve_velocity_gain")  # no-load velocity per unit spool opening (for the loop scaling)
 P_LEAD_TZ = PARAMS.add("lead_tz")
 P_LEAD_TP = PARAMS.add("lead_tp")
@@ -223,10 +222,6 @@ P_CMD_FADE = PARAMS.add("cmd_fade")
 P_N_CMD_TABLE = PARAMS.add("n_cmd_table")
 P_CMD_TABLE_T = PARAMS.add("cmd_table_t", MAX_TABLE)
 P_CMD_TABLE_X = PARAMS.add("cmd_table_x", MAX_TABLE)
-# external command (cmd_type 6): value in cmd_offset, its rate and acceleration here; written
-# by a model that couples channels (the six-leg platform computes each leg's command)
-P_CMD_EXT_VEL = PARAMS.add("cmd_ext_vel")
-P_CMD_EXT_ACC = PARAMS.add("cmd_ext_acc")
 # power failure (seed 000 §1.3): from pf_time the servovalve loses its current (spool to its
 # mechanical bias), a solenoid valve joins the rod port to supply and the cap port drains to
 # return through a metering orifice; the pump stops (accumulators carry the supply)
@@ -234,18 +229,35 @@ P_PF_TIME = PARAMS.add("pf_time")
 P_PF_BIAS = PARAMS.add("pf_bias")
 P_SOLENOID_COEF = PARAMS.add("solenoid_coef")
 P_METER_COEF = PARAMS.add("meter_coef")
-# the solver integrates only the active states (see channel_model.rhs): their indices,
-# and scratch space for the full state, its derivative and the full Jacobian
+# the solver integrates only the active states (see channel_model.rhs): their indices
 P_N_ACTIVE = PARAMS.add("n_active")
 P_ACTIVE = PARAMS.add("active", N_STATES)
 P_BOOKKEEPING = PARAMS.add("bookkeeping")
-P_Y_FULL = PARAMS.add("y_full", N_STATES)
-P_D_FULL = PARAMS.add("d_full", N_STATES)
-P_J_FULL = PARAMS.add("j_full", N_STATES * N_STATES)
-P_CHAIN_G = PARAMS.add("chain_g", N_STATES)  # scratch: the demand's slopes carried down the controller chain
 
 PARAM_SLICES: dict[str, slice] = PARAMS.slices
-N_PARAMS = PARAMS.size
+#: the parameters end here: the model functions read them and never write them
+N_INPUTS = PARAMS.size
+
+# --- work area ------------------------------------------------------------------------
+# After the parameters, in the same vector (the solver hands the model one array): what the
+# model functions write -- scratch of one call, and the values a coupling model passes in.
+WORK = Slots(start=N_INPUTS)
+W_Y_FULL = WORK.add("y_full", N_STATES)  # the full state: the active states written at each call, the others' constant values by the run's set-up
+W_D_FULL = WORK.add("d_full", N_STATES)  # its derivative
+W_J_FULL = WORK.add("j_full", N_STATES * N_STATES)  # the full Jacobian
+W_CHAIN_G = WORK.add("chain_g", N_STATES)  # the demand's slopes carried down the controller chain
+W_PS_COLUMN = WORK.add("ps_column")  # 1 while df/dt asks the Jacobian for the supply pressure's column (the ripple)
+# the external command (cmd_type 6), its rate and acceleration: written by a model that
+# couples channels (the six-leg platform computes each leg's command from the pose)
+W_CMD_EXT = WORK.add("cmd_ext")
+W_CMD_EXT_VEL = WORK.add("cmd_ext_vel")
+W_CMD_EXT_ACC = WORK.add("cmd_ext_acc")
+WORK_SLICES: dict[str, slice] = WORK.slices
+#: every slot of the vector by name (parameters and work area; the names are unique across both)
+ALL_SLICES: dict[str, slice] = PARAM_SLICES | WORK_SLICES
+assert len(ALL_SLICES) == len(PARAM_SLICES) + len(WORK_SLICES), "a work slot shares a parameter's name"
+#: parameters and work area: the length of the channel's vector
+N_PARAMS = WORK.size
 
 #: command types
 CMD_CONST, CMD_STEP, CMD_RAMP, CMD_SINE, CMD_CHIRP, CMD_TABLE, CMD_EXTERNAL = range(7)

@@ -312,7 +312,7 @@ def solver_inputs(ch: Channel, y0: np.ndarray, bookkeeping: bool = False) -> tup
     p[sl] = 0.0
     p[sl.start:sl.start + len(active)] = active
     p[L.PARAM_SLICES["bookkeeping"]] = 1.0 if bookkeeping else 0.0
-    p[L.PARAM_SLICES["y_full"]] = y0  # the constant values of the inactive states
+    p[L.WORK_SLICES["y_full"]] = y0  # the constant values of the inactive states
     return active, p
 
 

@@ -11,11 +11,14 @@ from __future__ import annotations
 
 class Slots:
     """Consecutive named slots of one vector: ``add`` returns the offset of the next
-    ``length`` entries; ``slices`` maps each name to its slice, ``size`` is the total."""
+    ``length`` entries; ``slices`` maps each name to its slice, ``size`` is the end of the
+    last slot.  ``start``: the offset of the first slot (a second region of the same vector,
+    such as the work area after the parameters)."""
 
-    def __init__(self) -> None:
+    def __init__(self, start: int = 0) -> None:
         self.slices: dict[str, slice] = {}
-        self.size = 0
+        self.start = start
+        self.size = start
 
     def add(self, name: str, length: int = 1) -> int:
         if name in self.slices:

@@ -98,6 +98,14 @@ def test_wrong_dimension_and_bad_half_angle(raw500):
     assert any(p.startswith("geometry.top.half_angle") and "between 0 and 60 deg" in p for p in probs)
 
 
+def test_pilot_and_accelerometer_points_need_three_coordinates(raw500):
+    raw500["pilot"]["position"] = ["40 in", "14 in"]
+    raw500["accelerometers"][0]["position"] = ["1 in", "2 in", "3 in", "4 in"]
+    probs = _problems(raw500)
+    assert any(p.startswith("pilot.position") and "three coordinates [x, y, z], got 2" in p for p in probs)
+    assert any(p.startswith("accelerometers[0].position") and "got 4" in p for p in probs)
+
+
 def test_missing_actuator_file(raw500):
     raw500["legs"]["actuator"] = "no-such-actuator.toml"
     (p,) = _problems(raw500)

@@ -34,9 +34,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, Field, ValidationError, field_validator, model_validator
 
 from hydroservo.design.acceptance import AcceptanceConfig
 from hydroservo.design.base import Angle, Length, LengthNN, Mass, PositiveForce, Pressure, Section, SignedAngle, SignedLength
@@ -59,6 +60,10 @@ def _three(v: list[float]) -> list[float]:
     if len(v) != 3:
         raise ValueError(f"must have three coordinates [x, y, z], got {len(v)}")
     return v
+
+
+#: a point [x, y, z] (length units), checked to have three coordinates
+Point3 = Annotated[Point, AfterValidator(_three)]
 
 
 class JointCircle(Section):
@@ -179,22 +184,12 @@ class Payload(Section):
 
 
 class Pilot(Section):
-    position: Point = Field(description="pilot reference point [x, y, z] in the platform frame")
-
-    @field_validator("position")
-    @classmethod
-    def _p(cls, v):
-        return _three(v)
+    position: Point3 = Field(description="pilot reference point [x, y, z] in the platform frame")
 
 
 class Accelerometer(Section):
     name: str = Field(description="accelerometer name")
-    position: Point = Field(description="position [x, y, z] in the platform frame")
-
-    @field_validator("position")
-    @classmethod
-    def _p(cls, v):
-        return _three(v)
+    position: Point3 = Field(description="position [x, y, z] in the platform frame")
 
 
 class PlatformFile(Section):

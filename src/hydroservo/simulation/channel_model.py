@@ -32,7 +32,8 @@ and writes the diagnostics of :data:`layout.AUX_NAMES`.
 # Module length: the right-hand side, the analytic Jacobian and the switching functions of one
 # channel stay in one module because numba inlines them into each other (inline="always") and
 # into the platform's kernel; split across modules, every edit of one would recompile the others
-# and their shared private helpers (orifice laws, node pressures) would need a public name each.
+# and their shared private helpers (orifice laws, the node terms that both the right-hand side
+# and the Jacobian evaluate: pressures, flows, volumes) would need a public name each.
 
 from __future__ import annotations
 
@@ -339,17 +340,136 @@ def node_pressure(state, p):
     return state
 
 
+# --- the node terms ---------------------------------------------------------------------
+# The node pressures, the flows into and out of each oil node and the nodes' volumes and bulk
+# moduli, for :func:`evaluate` and its analytic Jacobian (:func:`_jacobian_at_pressures`) alike:
+# computed once here, the Jacobian adds only their slopes, so it stays the term-by-term
+# derivative of the right-hand side.  Inlined (as the helpers above) and allocation-free.
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _node_pressures(t, y, p):
+    """The pressures p1, p2 (chambers), p1l, p2l (port nodes) of :func:`node_pressure` and the
+    supply pressure ps at the valve: the supply node's state, or the constant supply with the
+    pump pulsation left at the valve (:func:`supply_ripple`)."""
+    p1, p2 = node_pressure(y[L.Y_P1], p), node_pressure(y[L.Y_P2], p)
+    p1l, p2l = node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
+    ps = y[L.Y_PS] if p[L.P_SUPPLY_MODE] > 0.5 else p[L.P_SUPPLY_PRESSURE] + supply_ripple(t, p)[0]
+    return p1, p2, p1l, p2l, ps
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _valve_coefficients(x, xv, p):
+    """The spool travel xs (xv clipped to its limits +-1) and the orifice coefficients of the four
+    metering edges (seed 000 §5.2, :func:`edge_opening` of each edge's lap; the B-side edges scaled
+    by the port-area ratio, §5.5): c_pa, c_at, c_pb, c_bt, the exhaust edges through the
+    deceleration valves near the ends (:func:`decel_resistance`, :func:`series_with_resistance`;
+    none: r = 0), with the slopes dc/dc_edge, dc/dr of those two and dr/dx of the valves'
+    resistances."""
+    xs = min(max(xv, -1.0), 1.0)  # spool travel limit
+    k = p[L.P_K_LAND]
+    m = p[L.P_PORT_RATIO]
+    stroke = p[L.P_STROKE]
+    r_dc1, dr_dc1 = decel_resistance(x - p[L.P_CUSHION_LEN_CAP], p[L.P_DECEL_R_CAP], p[L.P_DECEL_RANGE_CAP])
+    r_dc2, dr_dc2 = decel_resistance(stroke - p[L.P_CUSHION_LEN_ROD] - x, p[L.P_DECEL_R_ROD], p[L.P_DECEL_RANGE_ROD])
+    c_pa = k * edge_opening(xs, p[L.P_LAP_PA])
+    c_pb = m * k * edge_opening(-xs, p[L.P_LAP_PB])
+    c_at, cat_e, cat_r = series_with_resistance(k * edge_opening(-xs, p[L.P_LAP_AT]), r_dc1)
+    c_bt, cbt_e, cbt_r = series_with_resistance(m * k * edge_opening(xs, p[L.P_LAP_BT]), r_dc2)
+    return xs, c_pa, c_at, c_pb, c_bt, cat_e, cat_r, cbt_e, cbt_r, dr_dc1, dr_dc2
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _valve_flows(c_pa, c_at, c_pb, c_bt, ps, p1l, p2l, failed, p):
+    """The four edge flows q_pa, q_at, q_pb, q_bt (regularised orifice law, :func:`orifice`, plus
+    the edge's laminar null leakage) and, after the power failure, those of the solenoid valve
+    q_sol (supply -> rod port) and of the metering orifice q_meter (cap port -> return)."""
+    pr = p[L.P_RETURN_PRESSURE]
+    dpt = p[L.P_DP_TRANSITION]
+    gl = p[L.P_LEAK_COEF]
+    q_pa = orifice(c_pa, ps - p1l, dpt) + gl * (ps - p1l)
+    q_at = orifice(c_at, p1l - pr, dpt) + gl * (p1l - pr)
+    q_pb = orifice(c_pb, ps - p2l, dpt) + gl * (ps - p2l)
+    q_bt = orifice(c_bt, p2l - pr, dpt) + gl * (p2l - pr)
+    q_sol = orifice(p[L.P_SOLENOID_COEF], ps - p2l, p[L.P_DP_TRANSITION_PORT]) if failed else 0.0
+    q_meter = orifice(p[L.P_METER_COEF], p1l - pr, dpt) if failed else 0.0
+    return q_pa, q_at, q_pb, q_bt, q_sol, q_meter
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _cushion_flows(x, p1, p2, p1l, p2l, p):
+    """The flows q_c1, q_c2 from each port node into its chamber: through the cushion passage
+    (:func:`cushion_coefficient` of the penetrations pen1, pen2: c1, c2) and, inside the cushion,
+    the check valve that opens for inflow (its drop softplus(d), sp1, sp2; 0 outside); the
+    orifice law's transition pressure t1, t2 is the metering edges' inside the cushion, the
+    port's outside.  Returns also the drops d1 = p1l - p1, d2 = p2l - p2."""
+    stroke = p[L.P_STROKE]
+    dpt, dpp, band = p[L.P_DP_TRANSITION], p[L.P_DP_TRANSITION_PORT], p[L.P_SMOOTH_BAND]
+    pen1 = p[L.P_CUSHION_LEN_CAP] - x
+    pen2 = x - (stroke - p[L.P_CUSHION_LEN_ROD])
+    c1 = cushion_coefficient(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP, L.P_METER_COEF_CAP)
+    c2 = cushion_coefficient(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD, L.P_METER_COEF_ROD)
+    chk = p[L.P_CHECK_COEF]
+    d1, d2 = p1l - p1, p2l - p2
+    t1 = dpt if pen1 > 0.0 else dpp
+    t2 = dpt if pen2 > 0.0 else dpp
+    sp1 = softplus(d1, band) if pen1 > 0.0 else 0.0
+    sp2 = softplus(d2, band) if pen2 > 0.0 else 0.0
+    q_c1 = orifice(c1, d1, t1) + orifice(chk, sp1, dpt) if pen1 > 0.0 else orifice(c1, d1, t1)
+    q_c2 = orifice(c2, d2, t2) + orifice(chk, sp2, dpt) if pen2 > 0.0 else orifice(c2, d2, t2)
+    return pen1, pen2, c1, c2, d1, d2, t1, t2, sp1, sp2, q_c1, q_c2
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _port_flows(p1, p2, p1l, p2l, p):
+    """Laminar leakage across the piston (q_int) and out past the bearings (q_e1, q_e2), and the
+    relief (q_rel1, q_rel2) and anti-cavitation (q_ac1, q_ac2) valves at the jack's ports (seed 000
+    §1.3, the manifold): they vent and feed the port nodes; the oil a cushion spear traps reaches
+    them only through the spear.  Smooth (:func:`softplus`); none where a valve's coefficient is 0."""
+    pr = p[L.P_RETURN_PRESSURE]
+    band = p[L.P_SMOOTH_BAND]
+    q_int = p[L.P_LEAK_INT] * (p1 - p2)
+    q_e1 = p[L.P_LEAK_EXT_CAP] * (p1 - pr)
+    q_e2 = p[L.P_LEAK_EXT_ROD] * (p2 - pr)
+    prel, crel = p[L.P_RELIEF_PRESSURE], p[L.P_RELIEF_COEF]
+    q_rel1 = crel * softplus(p1l - prel, band) if crel > 0.0 else 0.0
+    q_rel2 = crel * softplus(p2l - prel, band) if crel > 0.0 else 0.0
+    crack, cac = p[L.P_ANTICAV_CRACK], p[L.P_ANTICAV_COEF]
+    q_ac1 = cac * softplus(pr - crack - p1l, band) if cac > 0.0 else 0.0
+    q_ac2 = cac * softplus(pr - crack - p2l, band) if cac > 0.0 else 0.0
+    return q_int, q_e1, q_e2, q_rel1, q_rel2, q_ac1, q_ac2
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _node_volumes(x, v, p1, p2, p1l, p2l, p):
+    """The chamber volumes v1, v2 and port-node volumes v1l, v2l at the piston position (held at
+    the stops), whether the piston is between the stops (``inside``: the chamber volumes follow
+    it, vin = v; the stop itself is a spring, vin = 0), and the four nodes' bulk moduli of the
+    air-oil mixture (:func:`bulk_modulus_at`) b1, b2, b1l, b2l."""
+    stroke = p[L.P_STROKE]
+    a1, a2 = p[L.P_AREA_CAP], p[L.P_AREA_ROD]
+    a1c, a2c = p[L.P_AREA_CAP_CUSHION], p[L.P_AREA_ROD_CUSHION]
+    inside = 0.0 < x < stroke
+    xc = min(max(x, 0.0), stroke)
+    v1 = p[L.P_VOL_CAP] + a1c * xc
+    v2 = p[L.P_VOL_ROD] + a2c * (stroke - xc)
+    v1l = p[L.P_VOL_LINE_CAP] + (a1 - a1c) * xc
+    v2l = p[L.P_VOL_LINE_ROD] + (a2 - a2c) * (stroke - xc)
+    vin = v if inside else 0.0
+    beta0, xa, patm, npoly = p[L.P_BULK_MODULUS], p[L.P_AIR_FRACTION], p[L.P_P_ATM], p[L.P_POLYTROPIC]
+    b1 = bulk_modulus_at(p1 + patm, beta0, xa, patm, npoly)
+    b2 = bulk_modulus_at(p2 + patm, beta0, xa, patm, npoly)
+    b1l = bulk_modulus_at(p1l + patm, beta0, xa, patm, npoly)
+    b2l = bulk_modulus_at(p2l + patm, beta0, xa, patm, npoly)
+    return inside, vin, v1, v2, v1l, v2l, b1, b2, b1l, b2l
+
+
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def evaluate(t, y, p, dydt, aux, want_aux):
     """Derivatives of all states (into dydt) and, if want_aux, the diagnostics (into aux)."""
     x, v = y[L.Y_X], y[L.Y_V]
-    p1, p2 = node_pressure(y[L.Y_P1], p), node_pressure(y[L.Y_P2], p)
-    p1l, p2l = node_pressure(y[L.Y_P1L], p), node_pressure(y[L.Y_P2L], p)
+    p1, p2, p1l, p2l, ps = _node_pressures(t, y, p)
     xv, vv = y[L.Y_XV], y[L.Y_VV]
-    ps = y[L.Y_PS] if p[L.P_SUPPLY_MODE] > 0.5 else p[L.P_SUPPLY_PRESSURE] + supply_ripple(t, p)[0]
-    pr = p[L.P_RETURN_PRESSURE]
-    dpt = p[L.P_DP_TRANSITION]
-    band = p[L.P_SMOOTH_BAND]
     stroke = p[L.P_STROKE]
     a1, a2 = p[L.P_AREA_CAP], p[L.P_AREA_ROD]
     a1c, a2c = p[L.P_AREA_CAP_CUSHION], p[L.P_AREA_ROD_CUSHION]
@@ -369,68 +489,17 @@ def evaluate(t, y, p, dydt, aux, want_aux):
     wn, zeta = p[L.P_VALVE_WN], p[L.P_VALVE_ZETA]
     dxv = vv
     dvv = wn * wn * (drive - xv) - 2.0 * zeta * wn * vv
-    xs = min(max(xv, -1.0), 1.0)  # spool travel limit
 
-    k = p[L.P_K_LAND]
-    m = p[L.P_PORT_RATIO]
-    gl = p[L.P_LEAK_COEF]
-    # the exhaust edges pass the deceleration valves near the ends (none: r = 0)
-    r_dc1, _ = decel_resistance(x - p[L.P_CUSHION_LEN_CAP], p[L.P_DECEL_R_CAP], p[L.P_DECEL_RANGE_CAP])
-    r_dc2, _ = decel_resistance(stroke - p[L.P_CUSHION_LEN_ROD] - x, p[L.P_DECEL_R_ROD], p[L.P_DECEL_RANGE_ROD])
-    c_at, _, _ = series_with_resistance(k * edge_opening(-xs, p[L.P_LAP_AT]), r_dc1)
-    c_bt, _, _ = series_with_resistance(m * k * edge_opening(xs, p[L.P_LAP_BT]), r_dc2)
-    q_pa = orifice(k * edge_opening(xs, p[L.P_LAP_PA]), ps - p1l, dpt) + gl * (ps - p1l)
-    q_at = orifice(c_at, p1l - pr, dpt) + gl * (p1l - pr)
-    q_pb = orifice(m * k * edge_opening(-xs, p[L.P_LAP_PB]), ps - p2l, dpt) + gl * (ps - p2l)
-    q_bt = orifice(c_bt, p2l - pr, dpt) + gl * (p2l - pr)
-    q_valve_a = q_pa - q_at
-    q_valve_b = q_pb - q_bt
-    q_supply = q_pa + q_pb
-    q_sol = orifice(p[L.P_SOLENOID_COEF], ps - p2l, p[L.P_DP_TRANSITION_PORT]) if failed else 0.0
-    q_meter = orifice(p[L.P_METER_COEF], p1l - pr, dpt) if failed else 0.0
-    q_valve_a -= q_meter
-    q_valve_b += q_sol
-    q_supply += q_sol
-
-    # --- cushions: chamber <-> port passage --------------------------------------
-    pen1 = p[L.P_CUSHION_LEN_CAP] - x
-    pen2 = x - (stroke - p[L.P_CUSHION_LEN_ROD])
-    c1 = cushion_coefficient(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP, L.P_METER_COEF_CAP)
-    c2 = cushion_coefficient(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD, L.P_METER_COEF_ROD)
-    chk = p[L.P_CHECK_COEF]
-    # flow from port node into the chamber: the check valve opens for inflow
-    dpp = p[L.P_DP_TRANSITION_PORT]
-    q_c1 = orifice(c1, p1l - p1, dpt) + orifice(chk, softplus(p1l - p1, band), dpt) if pen1 > 0.0 \
-        else orifice(c1, p1l - p1, dpp)
-    q_c2 = orifice(c2, p2l - p2, dpt) + orifice(chk, softplus(p2l - p2, band), dpt) if pen2 > 0.0 \
-        else orifice(c2, p2l - p2, dpp)
-
-    # --- leakage, relief and anti-cavitation at the jack ends -------------------
-    q_int = p[L.P_LEAK_INT] * (p1 - p2)
-    q_e1 = p[L.P_LEAK_EXT_CAP] * (p1 - pr)
-    q_e2 = p[L.P_LEAK_EXT_ROD] * (p2 - pr)
-    # The relief valves sit at the jack's ports (seed 000 §1.3, the manifold): they vent the
-    # port nodes; the oil a cushion spear traps reaches them only through the spear.
-    prel, crel = p[L.P_RELIEF_PRESSURE], p[L.P_RELIEF_COEF]
-    q_rel1 = crel * softplus(p1l - prel, band) if crel > 0.0 else 0.0
-    q_rel2 = crel * softplus(p2l - prel, band) if crel > 0.0 else 0.0
-    crack, cac = p[L.P_ANTICAV_CRACK], p[L.P_ANTICAV_COEF]
-    q_ac1 = cac * softplus(pr - crack - p1l, band) if cac > 0.0 else 0.0
-    q_ac2 = cac * softplus(pr - crack - p2l, band) if cac > 0.0 else 0.0
-
-    # --- chamber and node volumes, bulk modulus --------------------------------
-    xc = min(max(x, 0.0), stroke)
-    v1 = p[L.P_VOL_CAP] + a1c * xc
-    v2 = p[L.P_VOL_ROD] + a2c * (stroke - xc)
-    v1l = p[L.P_VOL_LINE_CAP] + (a1 - a1c) * xc
-    v2l = p[L.P_VOL_LINE_ROD] + (a2 - a2c) * (stroke - xc)
-    # chamber volumes follow the piston between the stops (the stop itself is a spring)
-    vin = v if 0.0 < x < stroke else 0.0
-    beta0, xa, patm, npoly = p[L.P_BULK_MODULUS], p[L.P_AIR_FRACTION], p[L.P_P_ATM], p[L.P_POLYTROPIC]
-    b1 = bulk_modulus_at(p1 + patm, beta0, xa, patm, npoly)
-    b2 = bulk_modulus_at(p2 + patm, beta0, xa, patm, npoly)
-    b1l = bulk_modulus_at(p1l + patm, beta0, xa, patm, npoly)
-    b2l = bulk_modulus_at(p2l + patm, beta0, xa, patm, npoly)
+    # --- valve, cushions, leakage, relief and anti-cavitation: the node terms ------------
+    xs, c_pa, c_at, c_pb, c_bt, _, _, _, _, _, _ = _valve_coefficients(x, xv, p)
+    q_pa, q_at, q_pb, q_bt, q_sol, q_meter = _valve_flows(c_pa, c_at, c_pb, c_bt, ps, p1l, p2l, failed, p)
+    q_valve_a = q_pa - q_at - q_meter
+    q_valve_b = q_pb - q_bt + q_sol
+    q_supply = q_pa + q_pb + q_sol
+    _, _, c1, c2, _, _, _, _, _, _, q_c1, q_c2 = _cushion_flows(x, p1, p2, p1l, p2l, p)
+    q_int, q_e1, q_e2, q_rel1, q_rel2, q_ac1, q_ac2 = _port_flows(p1, p2, p1l, p2l, p)
+    _, vin, v1, v2, v1l, v2l, b1, b2, b1l, b2l = _node_volumes(x, v, p1, p2, p1l, p2l, p)
+    beta0 = p[L.P_BULK_MODULUS]
 
     dp1 = b1 / v1 * (q_c1 - a1c * vin - q_int - q_e1)
     dp2 = b2 / v2 * (q_c2 + a2c * vin + q_int - q_e2)
@@ -632,7 +701,7 @@ def outputs(t_arr, y_arr, n_valid, p, aux_out):
 
 # --- analytic Jacobian -------------------------------------------------------------
 # Hand-differentiated from `evaluate` above, term by term (same intermediate names).
-# tests/test_channel_model.py checks it against finite differences of `rhs` at
+# tests/test_simulation.py checks it against finite differences of `rhs` at
 # random states in every regime (cushions, stops, lap edges, relief, LuGre, supply).
 
 
@@ -717,11 +786,9 @@ def _jacobian_at_pressures(t, y, p, J):
         L.Y_X, L.Y_V, L.Y_P1, L.Y_P2, L.Y_P1L, L.Y_P2L, L.Y_XV, L.Y_VV, L.Y_Z, L.Y_PS,
         L.Y_M_IN, L.Y_M_OUT, L.Y_VDEM)
     x, v = y[X], y[V]
-    p1, p2 = node_pressure(y[P1], p), node_pressure(y[P2], p)
-    p1l, p2l = node_pressure(y[P1L], p), node_pressure(y[P2L], p)
+    p1, p2, p1l, p2l, ps = _node_pressures(t, y, p)
     xv = y[XV]
     dyn_supply = p[L.P_SUPPLY_MODE] > 0.5
-    ps = y[PS] if dyn_supply else p[L.P_SUPPLY_PRESSURE] + supply_ripple(t, p)[0]
     pr = p[L.P_RETURN_PRESSURE]
     dpt = p[L.P_DP_TRANSITION]
     band = p[L.P_SMOOTH_BAND]
@@ -750,24 +817,17 @@ def _jacobian_at_pressures(t, y, p, J):
     J[VV, VV] = -2.0 * zeta * wn
     failed = t >= p[L.P_PF_TIME]
 
-    # valve edges
-    xs = min(max(xv, -1.0), 1.0)
+    # valve edges (the node terms: _valve_coefficients, _valve_flows)
+    xs, c_pa, c_at, c_pb, c_bt, cat_e, cat_r, cbt_e, cbt_r, dr_dc1, dr_dc2 = _valve_coefficients(x, xv, p)
+    q_pa, q_at, q_pb, q_bt, q_sol, q_meter = _valve_flows(c_pa, c_at, c_pb, c_bt, ps, p1l, p2l, failed, p)
     dxs = 1.0 if -1.0 < xv < 1.0 else 0.0
     k = p[L.P_K_LAND]
     m = p[L.P_PORT_RATIO]
     gl = p[L.P_LEAK_COEF]
-    lap_pa, lap_at, lap_pb, lap_bt = p[L.P_LAP_PA], p[L.P_LAP_AT], p[L.P_LAP_PB], p[L.P_LAP_BT]
-    o_pa, o_at, o_pb, o_bt = edge_opening(xs, lap_pa), edge_opening(-xs, lap_at), edge_opening(-xs, lap_pb), edge_opening(xs, lap_bt)
-    s_pa = 1.0 if xs > lap_pa else 0.0
-    s_at = 1.0 if -xs > lap_at else 0.0
-    s_pb = 1.0 if -xs > lap_pb else 0.0
-    s_bt = 1.0 if xs > lap_bt else 0.0
-    stroke_ = p[L.P_STROKE]
-    r_dc1, dr_dc1 = decel_resistance(x - p[L.P_CUSHION_LEN_CAP], p[L.P_DECEL_R_CAP], p[L.P_DECEL_RANGE_CAP])
-    r_dc2, dr_dc2 = decel_resistance(stroke_ - p[L.P_CUSHION_LEN_ROD] - x, p[L.P_DECEL_R_ROD], p[L.P_DECEL_RANGE_ROD])
-    c_pa, c_pb = k * o_pa, m * k * o_pb
-    c_at, cat_e, cat_r = series_with_resistance(k * o_at, r_dc1)
-    c_bt, cbt_e, cbt_r = series_with_resistance(m * k * o_bt, r_dc2)
+    s_pa = 1.0 if xs > p[L.P_LAP_PA] else 0.0  # d(opening)/d(travel) of each edge
+    s_at = 1.0 if -xs > p[L.P_LAP_AT] else 0.0
+    s_pb = 1.0 if -xs > p[L.P_LAP_PB] else 0.0
+    s_bt = 1.0 if xs > p[L.P_LAP_BT] else 0.0
     dpa, dat, dpb, dbt = ps - p1l, p1l - pr, ps - p2l, p2l - pr
     g_pa = _d_orifice_dp(c_pa, dpa, dpt) + gl  # d q_pa / d(dpa)
     g_at = _d_orifice_dp(c_at, dat, dpt) + gl
@@ -780,10 +840,6 @@ def _jacobian_at_pressures(t, y, p, J):
     # through the deceleration valves the exhaust edges depend on the position
     qat_x = _d_orifice_dc(dat, dpt) * cat_r * dr_dc1
     qbt_x = -_d_orifice_dc(dbt, dpt) * cbt_r * dr_dc2
-    q_pa = orifice(c_pa, dpa, dpt) + gl * dpa
-    q_at = orifice(c_at, dat, dpt) + gl * dat
-    q_pb = orifice(c_pb, dpb, dpt) + gl * dpb
-    q_bt = orifice(c_bt, dbt, dpt) + gl * dbt
     # d(qa)/d(.), qa = q_pa - q_at ; qb = q_pb - q_bt
     qa_p1l = -g_pa - g_at
     qb_p2l = -g_pb - g_bt
@@ -795,77 +851,44 @@ def _jacobian_at_pressures(t, y, p, J):
     qa_ps = g_pa if ps_col else 0.0
     qb_ps = g_pb if ps_col else 0.0
     # power failure: solenoid (supply -> rod port) and metering orifice (cap port -> return)
-    q_sol = q_meter = g_sol = g_meter = 0.0
+    g_sol = g_meter = 0.0
     if failed:
-        dpp_f = p[L.P_DP_TRANSITION_PORT]
-        q_sol = orifice(p[L.P_SOLENOID_COEF], ps - p2l, dpp_f)
-        g_sol = _d_orifice_dp(p[L.P_SOLENOID_COEF], ps - p2l, dpp_f)
-        q_meter = orifice(p[L.P_METER_COEF], p1l - pr, dpt)
+        g_sol = _d_orifice_dp(p[L.P_SOLENOID_COEF], ps - p2l, p[L.P_DP_TRANSITION_PORT])
         g_meter = _d_orifice_dp(p[L.P_METER_COEF], p1l - pr, dpt)
         qa_p1l -= g_meter
         qb_p2l -= g_sol
         if ps_col:
             qb_ps += g_sol
 
-    # cushion passages
-    pen1 = p[L.P_CUSHION_LEN_CAP] - x
-    pen2 = x - (stroke - p[L.P_CUSHION_LEN_ROD])
-    c1 = cushion_coefficient(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP, L.P_METER_COEF_CAP)
-    c2 = cushion_coefficient(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD, L.P_METER_COEF_ROD)
+    # cushion passages and check valves (_cushion_flows)
+    pen1, pen2, c1, c2, d1, d2, t1, t2, sp1, sp2, q_c1, q_c2 = _cushion_flows(x, p1, p2, p1l, p2l, p)
     chk = p[L.P_CHECK_COEF]
-    d1 = p1l - p1
-    d2 = p2l - p2
-    dpp = p[L.P_DP_TRANSITION_PORT]
-    t1 = dpt if pen1 > 0.0 else dpp
-    t2 = dpt if pen2 > 0.0 else dpp
     qc1_d = _d_orifice_dp(c1, d1, t1)
     qc2_d = _d_orifice_dp(c2, d2, t2)
-    q_c1 = orifice(c1, d1, t1)
-    q_c2 = orifice(c2, d2, t2)
     if pen1 > 0.0:
-        sp = softplus(d1, band)
-        q_c1 += orifice(chk, sp, dpt)
-        qc1_d += _d_orifice_dp(chk, sp, dpt) * _d_softplus(d1, band)
+        qc1_d += _d_orifice_dp(chk, sp1, dpt) * _d_softplus(d1, band)
     if pen2 > 0.0:
-        sp = softplus(d2, band)
-        q_c2 += orifice(chk, sp, dpt)
-        qc2_d += _d_orifice_dp(chk, sp, dpt) * _d_softplus(d2, band)
+        qc2_d += _d_orifice_dp(chk, sp2, dpt) * _d_softplus(d2, band)
     qc1_x = -_d_orifice_dc(d1, t1) * _d_cushion(pen1, p, L.P_N_SEG_CAP, L.P_SEG_CAP, L.P_METER_COEF_CAP)
     qc2_x = _d_orifice_dc(d2, t2) * _d_cushion(pen2, p, L.P_N_SEG_ROD, L.P_SEG_ROD, L.P_METER_COEF_ROD)
 
-    # leakage, relief, anti-cavitation
+    # leakage, relief, anti-cavitation (_port_flows)
+    q_int, q_e1, q_e2, q_rel1, q_rel2, q_ac1, q_ac2 = _port_flows(p1, p2, p1l, p2l, p)
     li, le1, le2 = p[L.P_LEAK_INT], p[L.P_LEAK_EXT_CAP], p[L.P_LEAK_EXT_ROD]
-    q_int = li * (p1 - p2)
-    q_e1 = le1 * (p1 - pr)
-    q_e2 = le2 * (p2 - pr)
     prel = p[L.P_RELIEF_PRESSURE]
     rc = p[L.P_RELIEF_COEF]
-    q_rel1 = rc * softplus(p1l - prel, band)
-    q_rel2 = rc * softplus(p2l - prel, band)
     rel1_p = rc * _d_softplus(p1l - prel, band)  # d q_rel1 / d p1l
     rel2_p = rc * _d_softplus(p2l - prel, band)
     crack = p[L.P_ANTICAV_CRACK]
     acc_c = p[L.P_ANTICAV_COEF]
-    q_ac1 = acc_c * softplus(pr - crack - p1l, band)
-    q_ac2 = acc_c * softplus(pr - crack - p2l, band)
     ac1_p = -acc_c * _d_softplus(pr - crack - p1l, band)
     ac2_p = -acc_c * _d_softplus(pr - crack - p2l, band)
 
-    # volumes and bulk moduli
-    inside = 0.0 < x < stroke
+    # volumes and bulk moduli (_node_volumes)
+    inside, vin, v1, v2, v1l, v2l, b1, b2, b1l, b2l = _node_volumes(x, v, p1, p2, p1l, p2l, p)
     dxc = 1.0 if inside else 0.0
-    xc = min(max(x, 0.0), stroke)
-    vin = v if inside else 0.0
     dvin = 1.0 if inside else 0.0
-    v1 = p[L.P_VOL_CAP] + a1c * xc
-    v2 = p[L.P_VOL_ROD] + a2c * (stroke - xc)
-    v1l = p[L.P_VOL_LINE_CAP] + (a1 - a1c) * xc
-    v2l = p[L.P_VOL_LINE_ROD] + (a2 - a2c) * (stroke - xc)
     beta0, xa, patm, npoly = p[L.P_BULK_MODULUS], p[L.P_AIR_FRACTION], p[L.P_P_ATM], p[L.P_POLYTROPIC]
-    b1 = bulk_modulus_at(p1 + patm, beta0, xa, patm, npoly)
-    b2 = bulk_modulus_at(p2 + patm, beta0, xa, patm, npoly)
-    b1l = bulk_modulus_at(p1l + patm, beta0, xa, patm, npoly)
-    b2l = bulk_modulus_at(p2l + patm, beta0, xa, patm, npoly)
 
     # chamber 1: dp1 = b1/v1 * S1
     S1 = q_c1 - a1c * vin - q_int - q_e1

@@ -185,113 +185,124 @@ def _drive(fn, cfg, la, tab, jc, wk, rs, ev, vec, ros_buf, bdf_buf, p, t_eval, r
         h = hs
         if land and not (dist > 10.0 * EPS * abs(t_seg_end)):
             # the stop is within rounding of t (e.g. an event just before it):
-            # step onto it without integrating
+            # step onto it without integrating.  (The end of a segment -- the tstop's handler and a
+            # restart, or t1 -- is written out at each of its three exits: one shared exit at the
+            # bottom of the loop made the servo benchmarks 3-5 % slower.)
             t = t_seg_end
             while ie < n_out and t_eval[ie] <= t:
                 for k in range(n):
                     out[ie, k] = y[k]
                 ie += 1
-        else:
-            if not (hs > 10.0 * EPS * abs(t)) or hs < 1e-300:
-                if nonfinite_prev:
-                    status = NON_FINITE
-                else:
-                    status = STEP_UNDERFLOW
-                    if n_attempts > 0:
-                        fail_comp = worst(errvec)  # the component that limits the step
-                break
-            n_attempts += 1
-            if n_attempts > max_steps:
-                status = MAX_STEPS
-                fail_comp = worst(errvec) if n_attempts > 1 else -1
-                break
-
-            t_new = t_seg_end if land else t + hs
-            if is_bdf:
-                outcome, err, h, comp = bdf.attempt(rhs, jac, dfdt, p, hs, min(t_new, t_cap), t_cap, t_seg_start, f0,
-                                                    ft, ynew, D, V, U1, la, jc, wk, rtol, atol, newton_tol, rs, stats,
-                                                    ms)
-            else:
-                outcome, err, h, comp = ros.attempt(rhs, jac, dfdt, t, y, p, hs, t_cap, t_seg_start, f0, ft, ynew, U,
-                                                    la, tab, jc, wk, rtol, atol, k_ctrl, stats, ms)
-            if comp != KEEP:
-                fail_comp = comp
-            if outcome == FAILED:
-                status = NON_FINITE
-                break
-            if outcome == REJECTED_NONFINITE:
-                nonfinite_prev = True
-            elif outcome == REJECTED:
-                nonfinite_prev = False
-            if outcome != ACCEPTED:
-                continue
-
-            # ---- accepted ---------------------------------------------------
-            nonfinite_prev = False
-            if is_bdf:
-                bdf.accept(D, V, ms)
-                q_order = int(ms[bdf.MS_ORDER])
-            else:
-                q_order = 0
-                if n_events > 0 or (ie < n_out and t_eval[ie] <= t_new):
-                    ros.dense_coefficients(H, U, K)
-            ev_k, ev_dirn, th_ev = first_event(events, n_events, directions, t, hs, t_new, y, ynew, Q, p, g0, g1,
-                                               yrow, gbuf, stats, q_order)
-            if ev_k >= 0:
-                # end the step at the crossing
-                if is_bdf:
-                    t_ev = bdf.event_state(th_ev, t, hs, t_new, ynew, D, ms, yev)
-                else:
-                    t_ev = ros.event_state(rhs, events, n_events, t, y, p, hs, th_ev, t_new, ynew, K, ev_k, g0,
-                                           t_cap, f0, ft, la, tab, U, wk, yrow, yevrow, rtol, atol, gbuf, gbuf2, stats)
-                ie = _outputs(t_eval, ie, t_ev, t, hs, y, ynew, yev, Q, q_order, out)
-                stats[ST_STEPS] += 1
-                t = t_ev
-                for k in range(n):
-                    y[k] = yev[k]
-                if n_ev < max_events:
-                    ev_t[n_ev] = t_ev
-                    ev_idx[n_ev] = ev_k
-                    ev_dir[n_ev] = ev_dirn
-                n_ev += 1
-                stats[ST_EVENTS] += 1
-                h_event = hs
-                if handler(t, y, p, ev_k, ev_dirn) != 0:
+            if is_stop:
+                ks += 1
+                if handler(t, y, p, -ks, 0) != 0:
                     status = STOPPED
                     break
-                if not (is_stop and t == t_seg_end):
-                    restart = True
-                    continue
+                restart = True
+                continue
+            break
+        if not (hs > 10.0 * EPS * abs(t)) or hs < 1e-300:
+            if nonfinite_prev:
+                status = NON_FINITE
             else:
-                # no event: outputs in (t, t_new]
-                ie = _outputs(t_eval, ie, t_new, t, hs, y, ynew, ynew, Q, q_order, out)
-                stats[ST_STEPS] += 1
-                t = t_new
-                for k in range(n):
-                    y[k] = ynew[k]
-                for k in range(n_events):
-                    g0[k] = g1[k]
-
-                if not land:
-                    if is_bdf:
-                        h = bdf.next_step(hs, err, D, V, errvec, rs, ms)
-                    else:
-                        h = ros.next_step(err, hs, controller, k_ctrl, ms)
-                        bad = ros.after_step(rhs, t, y, p, f0, stats, ms)
-                        if bad >= 0:
-                            status = NON_FINITE
-                            fail_comp = bad
-                            break
-                    continue
-
-        # at the segment's end (t = t_seg_end): a tstop (its handler, a restart) or t1
-        if not is_stop:
+                status = STEP_UNDERFLOW
+                if n_attempts > 0:
+                    fail_comp = worst(errvec)  # the component that limits the step
             break
-        ks += 1
-        if handler(t, y, p, -ks, 0) != 0:
-            status = STOPPED
+        n_attempts += 1
+        if n_attempts > max_steps:
+            status = MAX_STEPS
+            fail_comp = worst(errvec) if n_attempts > 1 else -1
             break
-        restart = True
+
+        t_new = t_seg_end if land else t + hs
+        if is_bdf:
+            outcome, err, h, comp = bdf.attempt(rhs, jac, dfdt, p, hs, min(t_new, t_cap), t_cap, t_seg_start, f0, ft,
+                                                ynew, D, V, U1, la, jc, wk, rtol, atol, newton_tol, rs, stats, ms)
+        else:
+            outcome, err, h, comp = ros.attempt(rhs, jac, dfdt, t, y, p, hs, t_cap, t_seg_start, f0, ft, ynew, U, la,
+                                                tab, jc, wk, rtol, atol, k_ctrl, stats, ms)
+        if comp != KEEP:
+            fail_comp = comp
+        if outcome == FAILED:
+            status = NON_FINITE
+            break
+        if outcome == REJECTED_NONFINITE:
+            nonfinite_prev = True
+        elif outcome == REJECTED:
+            nonfinite_prev = False
+        if outcome != ACCEPTED:
+            continue
+
+        # ---- accepted -------------------------------------------------------
+        nonfinite_prev = False
+        if is_bdf:
+            bdf.accept(D, V, ms)
+            q_order = int(ms[bdf.MS_ORDER])
+        else:
+            q_order = 0
+            if n_events > 0 or (ie < n_out and t_eval[ie] <= t_new):
+                ros.dense_coefficients(H, U, K)
+        ev_k, ev_dirn, th_ev = first_event(events, n_events, directions, t, hs, t_new, y, ynew, Q, p, g0, g1,
+                                           yrow, gbuf, stats, q_order)
+        if ev_k >= 0:
+            # end the step at the crossing
+            if is_bdf:
+                t_ev = bdf.event_state(th_ev, t, hs, t_new, ynew, D, ms, yev)
+            else:
+                t_ev = ros.event_state(rhs, events, n_events, t, y, p, hs, th_ev, t_new, ynew, K, ev_k, g0, t_cap,
+                                       f0, ft, la, tab, U, wk, yrow, yevrow, rtol, atol, gbuf, gbuf2, stats)
+            ie = _outputs(t_eval, ie, t_ev, t, hs, y, ynew, yev, Q, q_order, out)
+            stats[ST_STEPS] += 1
+            t = t_ev
+            for k in range(n):
+                y[k] = yev[k]
+            if n_ev < max_events:
+                ev_t[n_ev] = t_ev
+                ev_idx[n_ev] = ev_k
+                ev_dir[n_ev] = ev_dirn
+            n_ev += 1
+            stats[ST_EVENTS] += 1
+            h_event = hs
+            if handler(t, y, p, ev_k, ev_dirn) != 0:
+                status = STOPPED
+                break
+            if is_stop and t == t_seg_end:
+                ks += 1
+                if handler(t, y, p, -ks, 0) != 0:
+                    status = STOPPED
+                    break
+            restart = True
+            continue
+
+        # no event: outputs in (t, t_new]
+        ie = _outputs(t_eval, ie, t_new, t, hs, y, ynew, ynew, Q, q_order, out)
+        stats[ST_STEPS] += 1
+        t = t_new
+        for k in range(n):
+            y[k] = ynew[k]
+        for k in range(n_events):
+            g0[k] = g1[k]
+
+        if land:
+            if is_stop:
+                ks += 1
+                if handler(t, y, p, -ks, 0) != 0:
+                    status = STOPPED
+                    break
+                restart = True
+                continue
+            break  # reached t1
+
+        if is_bdf:
+            h = bdf.next_step(hs, err, D, V, errvec, rs, ms)
+        else:
+            h = ros.next_step(err, hs, controller, k_ctrl, ms)
+            bad = ros.after_step(rhs, t, y, p, f0, stats, ms)
+            if bad >= 0:
+                status = NON_FINITE
+                fail_comp = bad
+                break
 
     for i in range(ie, n_out):
         for k in range(n):

@@ -22,8 +22,9 @@ and result buffers (:mod:`.solver_output`), status codes, attempt outcomes and s
 (:mod:`.solver_status`), the packed arguments (:mod:`.solver_options`).
 
 The methods' pieces are inlined into the loop (``inline="always"``), which is compiled without
-numba's reference counting (:func:`_drive`; :func:`integrate` allocates): the kernel runs as fast
-as the loops written out per method did (within 2 % on the servo benchmarks).  Called as
+numba's reference counting (:func:`_drive`; :func:`integrate` allocates): the kernel runs within
+noise of the loops written out per method on the platform and the longer servo benchmarks and
+2-4 % slower on the shortest (0.5 ms) step cases, with a lower fixed cost per call.  Called as
 functions, or inlined into a loop with reference counting (their array views and grouped
 arguments each an atomic increment and decrement), the pieces cost 8-10 % of a Rosenbrock step
 and 15-18 % of a BDF step.

@@ -255,7 +255,8 @@ W_CMD_EXT_ACC = WORK.add("cmd_ext_acc")
 WORK_SLICES: dict[str, slice] = WORK.slices
 #: every slot of the vector by name (parameters and work area; the names are unique across both)
 ALL_SLICES: dict[str, slice] = PARAM_SLICES | WORK_SLICES
-assert len(ALL_SLICES) == len(PARAM_SLICES) + len(WORK_SLICES), "a work slot shares a parameter's name"
+if len(ALL_SLICES) != len(PARAM_SLICES) + len(WORK_SLICES):
+    raise ValueError(f"work slots {sorted(PARAM_SLICES.keys() & WORK_SLICES.keys())} share a parameter's name")
 #: parameters and work area: the length of the channel's vector
 N_PARAMS = WORK.size
 

@@ -222,7 +222,7 @@ def _drive(fn, cfg, la, tab, jc, wk, rs, ev, vec, ros_buf, bdf_buf, p, t_eval, r
                                                 ynew, D, V, U1, la, jc, wk, rtol, atol, newton_tol, rs, stats, ms)
         else:
             outcome, err, h, comp = ros.attempt(rhs, jac, dfdt, t, y, p, hs, t_cap, t_seg_start, f0, ft, ynew, U, la,
-                                                tab, jc, wk, rtol, atol, k_ctrl, stats, ms)
+                                                tab, jc, wk, rtol, atol, stats, ms)
         if comp != KEEP:
             fail_comp = comp
         if outcome == FAILED:
@@ -298,7 +298,7 @@ def _drive(fn, cfg, la, tab, jc, wk, rs, ev, vec, ros_buf, bdf_buf, p, t_eval, r
         if is_bdf:
             h = bdf.next_step(hs, err, D, V, errvec, rs, ms)
         else:
-            h = ros.next_step(err, hs, controller, k_ctrl, ms)
+            h = ros.next_step(err, hs, controller, ms)
             bad = ros.after_step(rhs, t, y, p, f0, stats, ms)
             if bad >= 0:
                 status = NON_FINITE

@@ -66,7 +66,7 @@ def pack_functions(rhs_at, jac_at, dfdt_at, events_at, handler_at) -> np.ndarray
     per combination of the (cached, :func:`.solver_types.addresses`) address arrays."""
     key = (id(rhs_at), id(jac_at), id(dfdt_at), id(events_at), id(handler_at))
     hit = _TABLES.get(key)
-    if hit is not None and hit[0][0] is rhs_at and hit[0][4] is handler_at:
+    if hit is not None and all(a is b for a, b in zip(hit[0], (rhs_at, jac_at, dfdt_at, events_at, handler_at))):
         return hit[1]
     table = np.ascontiguousarray(np.vstack((rhs_at, jac_at, dfdt_at, events_at, handler_at)), dtype=np.int64)
     _TABLES[key] = ((rhs_at, jac_at, dfdt_at, events_at, handler_at), table)  # the arrays kept alive with their ids

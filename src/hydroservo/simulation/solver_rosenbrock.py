@@ -199,8 +199,8 @@ def propose(h, h_max, dist, t, t_seg_end):
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy", inline="always")
-def attempt(rhs, jac, dfdt, t, y, p, hs, t_cap, t_seg_start, f0, ft, ynew, U, la, tab, jc, wk, rtol, atol, k_ctrl,
-            stats, ms):
+def attempt(rhs, jac, dfdt, t, y, p, hs, t_cap, t_seg_start, f0, ft, ynew, U, la, tab, jc, wk, rtol, atol, stats,
+            ms):
     """One attempt of the step ``hs`` from (t, y) with f0 = f(t, y): ``ynew`` and
     ``(outcome, err, h, component)`` -- the step to try next after a rejection, and the
     component that failed or limits the step (``KEEP``: none to report).  The Jacobian is
@@ -238,7 +238,7 @@ def attempt(rhs, jac, dfdt, t, y, p, hs, t_cap, t_seg_start, f0, ft, ynew, U, la
     if err > 1.0:
         stats[ST_REJECTED] += 1
         ms[MS_REJECT_PREV] = 1.0
-        return REJECTED, err, hs * max(_FACMIN, _SAFE * err ** (-1.0 / k_ctrl)), worst(errvec)
+        return REJECTED, err, hs * max(_FACMIN, _SAFE * err ** (-ms[MS_INV_K])), worst(errvec)
     return ACCEPTED, err, hs, KEEP
 
 
@@ -286,9 +286,9 @@ def event_state(rhs, events, n_events, t, y, p, hs, th_ev, t_new, ynew, K, ev_k,
 
 
 @nb.njit(cache=True, _nrt=False, error_model="numpy", inline="always")
-def next_step(err, hs, controller, k_ctrl, ms):
-    """The step after an accepted step ``hs`` of error ``err`` (error order ``k_ctrl - 1``;
-    the controllers' constants for it in ``ms``, :func:`controller_constants`).
+def next_step(err, hs, controller, ms):
+    """The step after an accepted step ``hs`` of error ``err`` (the controllers' constants for the
+    method's error order in ``ms``, :func:`controller_constants`).
 
     * ``controller = 1``: predictive controller (Gustafsson 1994; Hairer & Wanner II, IV.8,
       eq. 8.21; the step-size rule of RODAS): h_new = h / max(fac, fac_gus).
